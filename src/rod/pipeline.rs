@@ -90,7 +90,7 @@ impl RodPipeline {
         let mut stages: Vec<Box<dyn Stage>> = vec![Box::new(ElasticForces)];
         stages.extend(effects.forces);
         stages.extend(effects.implicit);
-        stages.push(Box::new(VerletPredict));
+        stages.push(Box::new(VerletPredict::default()));
         stages.push(Box::new(Project { walls: effects.wall_projection }));
         stages.push(Box::new(VelocityUpdate { walls }));
         stages.extend(effects.post);

@@ -63,8 +63,16 @@ impl Stage for ElasticForces {
 /// Symplectic Verlet prediction (paper eq. verlet with the sign corrected),
 /// with the implicit linear drag when fluid drag is on: per node,
 /// `(I + h/m C) ṽ = vₖ + h/m (F + C U)` restricted to the allowed directions.
+///
+/// This is Störmer–Verlet (leapfrog): the stored velocities are
+/// `v_{k+1/2} = (x_{k+1} − x_k)/h`. The first step therefore kicks by
+/// `h/2` (`v_{1/2} = v₀ + (h/2) M⁻¹F(x₀)`), so that the initial velocity is
+/// taken at t = 0; a full first kick would make the positions only first
+/// order accurate in h (measured by `biofilm study rod`).
 #[derive(Debug, Default)]
-pub struct VerletPredict;
+pub struct VerletPredict {
+    started: bool,
+}
 
 impl Stage for VerletPredict {
     fn name(&self) -> &'static str {
@@ -73,7 +81,9 @@ impl Stage for VerletPredict {
 
     fn run(&mut self, w: &mut RodWorld) -> Result<(), RodError> {
         let h = w.dt;
-        let hm = h / w.rod.mass;
+        let kick = if self.started { h } else { 0.5 * h };
+        self.started = true;
+        let hm = kick / w.rod.mass;
         w.x_prev.copy_from_slice(&w.rod.x);
         let rod = &mut w.rod;
         match &w.drag {

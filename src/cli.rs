@@ -28,9 +28,32 @@ pub enum Command {
     },
     /// List the bundled presets.
     Presets,
+    /// Accuracy against cost: sweep each knob of a model on a fixed case and
+    /// write CSV, Markdown, PNG plots and a Rerun recording of the curves.
+    Study(StudyArgs),
     /// Split-Bregman ROF TV denoising of a 2D field stored in a file
     /// (`.npy`, or raw little-endian f64 with `--shape NXxNY`).
     Denoise(DenoiseArgs),
+}
+
+/// `biofilm study`.
+#[derive(Debug, Args)]
+pub struct StudyArgs {
+    /// Which study.
+    #[arg(value_enum)]
+    pub what: crate::study::Which,
+    /// Output folder (created if missing).
+    #[arg(long, default_value = "study")]
+    pub out: PathBuf,
+    /// Fewer, cheaper settings (all studies in a few minutes; CI).
+    #[arg(long)]
+    pub quick: bool,
+    /// Timed repeats per setting (default 1 with --quick, 3 otherwise).
+    #[arg(long)]
+    pub repeats: Option<usize>,
+    /// Overwrite existing result files in the output folder.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `biofilm denoise`.

@@ -25,5 +25,6 @@ pub mod progress;
 pub mod rod;
 pub mod scenes;
 pub mod sim;
+pub mod study;
 pub mod viz;
 pub mod walls;

@@ -295,8 +295,7 @@ pub(crate) fn rms_diff(a: &[f64], b: &[f64]) -> f64 {
     (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / a.len() as f64).sqrt()
 }
 
-#[cfg(test)]
-pub(crate) mod test_images;
+pub mod test_images;
 
 #[cfg(test)]
 mod tests {

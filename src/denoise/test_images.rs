@@ -1,4 +1,4 @@
-//! Synthetic test images shared by the tests of this module.
+//! Synthetic test images shared by the tests of this module and the TV study.
 
 use crate::field::Field2;
 use rand::SeedableRng;
@@ -6,10 +6,13 @@ use rand_distr::{Distribution, Normal};
 
 /// A clean piecewise-constant image and a noisy copy.
 pub struct Synthetic {
+    /// The image without noise.
     pub clean: Field2,
+    /// The image with noise.
     pub noisy: Field2,
-    /// The square occupies columns and rows `lo..hi`.
+    /// First column and row of the square.
     pub lo: usize,
+    /// One past the last column and row of the square (`lo..hi`).
     pub hi: usize,
 }
 

@@ -221,35 +221,13 @@ fn euler_column_stable_below_and_buckles_above_the_critical_load() {
     assert!(above > 0.1, "1.1 P_c: tip offset only reached {above:e}");
 }
 
-/// Largest stable Verlet step for bending, `2/ω_max` with
-/// `ω_max = √(16 α / (m Δ³))` (the top of the discrete biharmonic spectrum).
-fn bending_step_limit(p: &RodParams) -> f64 {
-    let d = p.edge_length();
-    2.0 / (16.0 * p.alpha / (p.mass * d * d * d)).sqrt()
-}
+use crate::study::rod::bending_step_limit;
 
-/// Static tip deflection of a cantilever under a small transverse tip load,
-/// reached by damped dynamics (dynamic relaxation).
+/// Static cantilever deflection (the rod study's case); panics if it does not come to rest.
 fn cantilever_deflection(n: usize, load: f64) -> f64 {
-    let p = RodParams { n, length: 1.0, alpha: 1.0, mass: 1.0 / (n as f64 + 2.0), ..RodParams::default() };
-    let h = 0.4 * bending_step_limit(&p);
-    // Critical damping of the first mode, ω₁ = 3.516 √(α/(μL⁴)), μ ≈ 1.
-    let rate = 2.0 * 3.516;
-    let f = EndLoad { force: DVec3::new(load, 0.0, 0.0), node: -1 };
-    let mut pipe = RodPipeline::new(p, h, effects(vec![Box::new(f)], Some(rate), false), &mut rng()).unwrap();
-    let mut last = 0.0;
-    let window = (0.2 / h) as usize;
-    for _ in 0..400 {
-        for _ in 0..window {
-            pipe.step().unwrap();
-        }
-        let tip = pipe.world.rod.x.last().unwrap().x;
-        if (tip - last).abs() < 1e-9 * tip.abs() {
-            return tip;
-        }
-        last = tip;
-    }
-    panic!("cantilever n = {n} did not come to rest");
+    crate::study::rod::cantilever_deflection(n, load)
+        .unwrap()
+        .unwrap_or_else(|| panic!("cantilever n = {n} did not come to rest"))
 }
 
 #[test]

@@ -1,0 +1,66 @@
+//! Corner-flow thread study: the time step of the Fig. 7 thread (bundled
+//! `corner_flow` preset, η = 3000) moved by Cox drag in the embedded Stokes
+//! flow.
+//!
+//! The error is the largest node distance at t = 2 from a reference run at
+//! the smallest Δt / 8, relative to the thread length. Cox drag is applied
+//! implicitly (backward Euler on the velocity, so the step stays stable at
+//! any η), which makes the scheme first order in Δt while the drag
+//! dominates, as it does at the paper's η.
+
+use super::timing::time_repeats;
+use super::{Sample, StudyError, StudyOptions, StudyReport, Sweep, model_error};
+use crate::math::DVec3;
+use crate::preset;
+use crate::scenes::{BuildMode, rod::RodScene};
+use crate::sim::Model;
+
+/// Relative accuracy a recommended step must reach.
+pub const TOLERANCE: f64 = 0.01;
+
+/// Simulated time at which runs are compared.
+const T: f64 = 2.0;
+
+/// Node positions of the `corner_flow` thread at time `T` with step `dt`.
+pub fn thread_at_t(dt: f64) -> Result<(Vec<DVec3>, f64), String> {
+    let steps = (T / dt).round() as u64;
+    let sets = vec![format!("dt={dt:e}"), format!("steps={steps}")];
+    let s = preset::load("corner_flow", &sets).map_err(|e| e.to_string())?;
+    let length = s.preset.rod.map_or(1.0, |r| r.length);
+    let mut m = RodScene::build(&s, BuildMode::Run).map_err(|e| e.to_string())?;
+    for _ in 0..steps {
+        m.step().map_err(|e| e.to_string())?;
+    }
+    Ok((m.pipe.world.rod.x.clone(), length))
+}
+
+/// Runs the corner study.
+pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
+    let dts: &[f64] = if opts.quick { &[4e-3, 2e-3, 1e-3] } else { &[8e-3, 4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4] };
+    let dt_ref = dts[dts.len() - 1] / 8.0;
+    let (reference, length) = thread_at_t(dt_ref).map_err(|e| model_error("corner", "dt (reference)", dt_ref, e))?;
+    let mut samples = Vec::new();
+    for &dt in dts {
+        let (time, (x, _)) =
+            time_repeats(opts.repeats, || thread_at_t(dt)).map_err(|e| model_error("corner", "dt", dt, e))?;
+        let err = x.iter().zip(&reference).map(|(a, b)| (*a - *b).length()).fold(0.0, f64::max) / length;
+        samples.push(Sample { setting: dt, h: dt, error: err, time });
+    }
+    Ok(StudyReport {
+        name: "corner".into(),
+        case: "bundled corner_flow preset (Fig. 7: α' = 1, β' = 0.358, n = 100, η = 3000, κ = 0.05), t = 2".into(),
+        error: format!("max node distance at t = {T} to a reference run at Δt = {dt_ref:e}, over the thread length"),
+        sweeps: vec![Sweep {
+            knob: "dt".into(),
+            h_label: "Δt".into(),
+            theory_order: 1.0,
+            theory_note: "implicit (backward Euler) Cox drag dominates the dynamics".into(),
+            tolerance: TOLERANCE,
+            floor: 0.0,
+            order_is_lower_bound: false,
+            samples,
+        }],
+        preset_defaults: vec![("dt".into(), "1e-3 (corner_flow, the paper's Δt')".into())],
+        wall_s: 0.0,
+    })
+}

@@ -11,8 +11,8 @@
 //!   `log error` against `log h`, where `h` is the knob's resolution
 //!   variable (Δt, 1/n, the tolerance, 1/N), beside the theoretical order;
 //! - the Pareto front of (time, error) over all the study's runs;
-//! - the recommended setting: the cheapest run whose error is within the
-//!   study's stated tolerance.
+//! - the recommended setting: the cheapest setting whose error is within
+//!   the sweep's stated tolerance.
 //!
 //! What it does not do: it does not tune presets by itself. The README's
 //! "What accuracy costs" section states which preset values follow from it.
@@ -154,9 +154,13 @@ impl Sweep {
         })
     }
 
-    /// The cheapest sample with `error ≤ tol` (median time).
+    /// The cheapest sample with `error ≤ tol`: the first such sample in
+    /// sweep order. Sweeps run from the cheapest setting to the dearest
+    /// (fewer nodes, larger steps, looser tolerances first), so this is the
+    /// cheapest by construction; comparing measured times instead would let
+    /// the machine's noise pick between settings that cost about the same.
     pub fn cheapest_within(&self, tol: f64) -> Option<&Sample> {
-        self.samples.iter().filter(|s| s.error <= tol).min_by(|a, b| a.time.median.total_cmp(&b.time.median))
+        self.samples.iter().find(|s| s.error <= tol)
     }
 }
 

@@ -1,0 +1,44 @@
+//! Plate spectral step cost (issue 8; DESIGN.md §8: "Plate spectral step,
+//! 256² and 512²: O(N log N), report ms per step").
+//!
+//! A compressed disc (residual strain 0.06, radius 0.35 N) on an N² grid,
+//! default film and substrate, after 5 warm-up steps; uniform modulus and a
+//! soft corona (which adds the stabilised bending-remainder stage), serial
+//! and on the rayon pool. Criterion reports time per step.
+
+use biofilm::plate::{FilmLayout, PlateParams, PlateScene, ResidualStrainSpec};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+
+fn scene(n: usize, corona: bool, parallel: bool) -> PlateScene {
+    let r = 0.35 * n as f64;
+    let layout = if corona {
+        FilmLayout::Corona { core_radius: 0.5 * r, radius: r, edge: 3.0, corona_ratio: 0.2 }
+    } else {
+        FilmLayout::Uniform
+    };
+    let p = PlateParams { n, parallel, layout, ..PlateParams::default() };
+    let mut s = PlateScene::new(&p, ResidualStrainSpec::Disc { radius: r, edge: 3.0, strain: 0.06 }, 1)
+        .expect("benchmark plate");
+    s.run(5).expect("warm-up steps");
+    s
+}
+
+fn plate(c: &mut Criterion) {
+    let mut g = c.benchmark_group("plate_step");
+    g.sample_size(20);
+    for n in [256usize, 512] {
+        for (corona, parallel) in [(false, false), (false, true), (true, true)] {
+            let mut s = scene(n, corona, parallel);
+            let id = format!(
+                "{n}/{}/{}",
+                if corona { "corona" } else { "uniform" },
+                if parallel { "parallel" } else { "serial" }
+            );
+            g.bench_function(BenchmarkId::from_parameter(id), |b| b.iter(|| s.step().expect("step")));
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, plate);
+criterion_main!(benches);

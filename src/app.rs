@@ -352,6 +352,11 @@ fn run(args: RunArgs) -> Result<()> {
         }
         check_output(p, args.force, "--save")?;
     }
+    if args.paused && (args.headless || !std::io::stdin().is_terminal()) {
+        return Err(input(
+            "--paused needs the terminal controls to resume (space), which need a terminal on standard input and no --headless",
+        ));
+    }
     if args.headless && (sinks.spawn || sinks.connect.is_some()) {
         return Err(input("--headless cannot be combined with --spawn or --connect"));
     }
@@ -417,9 +422,14 @@ fn run(args: RunArgs) -> Result<()> {
         progress,
         start_paused: args.paused,
     };
-    let (_ctl_tx, ctl_rx) = crossbeam::channel::unbounded::<Control>();
+    let (ctl_tx, ctl_rx) = crossbeam::channel::unbounded::<Control>();
+    let keys = if args.headless { None } else { crate::keys::KeyReader::start(ctl_tx) };
+    if keys.is_some() {
+        eprintln!("{}", crate::keys::HELP);
+    }
     let mut display = crate::progress::Display::new(progress, scene.preset.steps, scene.preset.dt);
     let (model, outcome) = sim::run(model, logger, cfg, ctl_rx, |p| display.update(p));
+    drop(keys);
     display.finish();
     let summary = summary(&scene, model.as_ref(), &outcome, &sinks);
     if let Some(p) = &args.summary {

@@ -18,6 +18,7 @@ pub mod denoise;
 pub mod field;
 pub mod field_io;
 pub mod flow;
+pub mod keys;
 pub mod math;
 pub mod plate;
 pub mod preset;

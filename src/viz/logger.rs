@@ -133,6 +133,9 @@ pub struct Logger {
     stats: LoggerStats,
 }
 
+/// How long the final flush waits for a viewer.
+pub const FLUSH_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(10);
+
 /// Builds the recording stream for `sinks` with the layout's blueprint.
 pub fn open_recording(
     name: &str,
@@ -143,6 +146,9 @@ pub fn open_recording(
     let builder =
         rerun::RecordingStreamBuilder::new("biofilm").recording_name(name).with_blueprint(blueprint(layout, follow));
     let mut list: Vec<Box<dyn rerun::sink::LogSink>> = Vec::new();
+    if let Some(path) = &sinks.save {
+        list.push(Box::new(rerun::sink::FileSink::new(path)?));
+    }
     if sinks.spawn {
         let mut opts = rerun::SpawnOptions::default();
         if let Some(m) = &sinks.memory_limit {
@@ -153,9 +159,6 @@ pub fn open_recording(
     }
     if let Some(url) = &sinks.connect {
         list.push(Box::new(grpc_sink(url)?));
-    }
-    if let Some(path) = &sinks.save {
-        list.push(Box::new(rerun::sink::FileSink::new(path)?));
     }
     Ok(builder.set_sinks(list)?)
 }
@@ -258,10 +261,27 @@ fn run(rec: Option<RecordingStream>, mut csv: Option<CsvSink>, rx: Receiver<Msg>
             }
         }
     }
-    if let Some(rec) = &rec
-        && let Err(e) = rec.flush_blocking()
-    {
-        eprintln!("warning: flushing the recording failed: {e}");
+    // A viewer that has stalled (accepted the connection, reads nothing)
+    // must not hold the run's exit. The file sink is first in the sink
+    // list, so the flush writes the file out before a viewer gets
+    // FLUSH_TIMEOUT to catch up. Dropping the stream closes the sinks in
+    // the same order (the file's footer first) and then waits for the
+    // viewer connection to finish, which a stalled viewer never does: the
+    // drop runs on its own thread and is waited for up to FLUSH_TIMEOUT.
+    if let Some(rec) = rec {
+        if let Err(e) = rec.flush_with_timeout(FLUSH_TIMEOUT) {
+            eprintln!("warning: flushing the recording to the viewer failed: {e}; a saved file is complete");
+        }
+        let (done_tx, done_rx) = crossbeam::channel::bounded::<()>(1);
+        let dropper = std::thread::Builder::new().name("biofilm-close".into()).spawn(move || {
+            drop(rec);
+            let _ = done_tx.send(());
+        });
+        if dropper.is_ok() && done_rx.recv_timeout(FLUSH_TIMEOUT).is_err() {
+            eprintln!(
+                "warning: the viewer did not close its connection within {FLUSH_TIMEOUT:?}; not waiting for it (a saved file is complete)"
+            );
+        }
     }
     logged
 }

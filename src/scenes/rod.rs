@@ -49,6 +49,12 @@ pub struct RodScene {
     corner: Option<f64>,
     min_corner_distance: f64,
     eta: Option<f64>,
+    /// Whether the `walls` effect acts (the wall may exist only for drawing).
+    walls_on: bool,
+    /// The stable-step estimate of the scene, for the divergence hint.
+    stable: Option<(f64, &'static str)>,
+    /// Largest [`RodScene::wall_penetration`] after any step so far.
+    max_penetration: f64,
 }
 
 /// The free end has reached the opposite corner when it is within this
@@ -74,15 +80,40 @@ pub struct CornerMetrics {
 
 /// The largest stable time step of the explicit parts of a rod scene and
 /// what limits it: bending `2/√(16α/(mΔ³))` (the top of the discrete
-/// biharmonic spectrum) and penalty walls `2√(m/k)`. Drag and damping are
-/// implicit and do not limit it.
+/// biharmonic spectrum), bending under an imposed twist (below), and
+/// penalty walls `2√(m/k)`. Drag and damping are implicit and do not limit it.
+///
+/// Twist: with the `twist` effect and clamps turned by a total angle Φ
+/// (twist density τ = Φ/L, twisting moment βτ), the explicit holonomy force
+/// stiffens the grid-scale modes. The bending limit is divided by
+/// `1 + 2.5 βτΔ/α` ([`TWIST_STIFFENING`]), a bound fitted to the measured
+/// divergence thresholds of the twisted shaft (`presets/hard/twist_far.toml`,
+/// n = 60, α = β = 1): βτΔ/α = 0.17, 0.375, 0.75, 1.5 diverge below dt/h_bend
+/// = ≥0.94, 0.65, 0.40, 0.27, where this bound gives 0.70, 0.52, 0.35, 0.21.
+/// Without it `check` called dt = 0.73 h_bend "ok" at βτΔ/α = 0.75 and the
+/// run diverged within 700 steps.
 pub fn stable_step(scene: &Scene) -> Option<(f64, &'static str)> {
     let p = &scene.preset;
     let rod = p.rod.as_ref()?;
     // Growth splits edges at split_factor × Δ into halves: the shortest edge.
     let d = rod.edge_length()
         * p.growth.as_ref().filter(|_| scene.has(Effect::Growth)).map_or(1.0, |g| (0.5 * g.split_factor).min(1.0));
-    let mut best = (2.0 / (16.0 * rod.alpha / (rod.mass * d * d * d)).sqrt(), "bending (2/√(16α/(mΔ³)))");
+    let h_bend = 2.0 / (16.0 * rod.alpha / (rod.mass * d * d * d)).sqrt();
+    let mut best = (h_bend, "bending (2/√(16α/(mΔ³)))");
+    if scene.has(Effect::Twist) {
+        // The largest imposed twist over the run (clamps turned at a rate wind on).
+        let t_end = p.steps as f64 * p.dt;
+        let angle = |e: &crate::rod::EndParams| e.twist_angle + e.twist_rate * t_end;
+        // Twist is stored only between two clamps; a free end lets it out.
+        let phi = if rod.clamped_ends() == 2 { (angle(&rod.end) - angle(&rod.start)).abs() } else { 0.0 };
+        let g = rod.beta * phi / rod.length * d / rod.alpha;
+        if g > 0.0 {
+            best = (
+                h_bend / (1.0 + TWIST_STIFFENING * g),
+                "bending under the imposed twist (2/√(16α/(mΔ³)) / (1 + 2.5 βτΔ/α))",
+            );
+        }
+    }
     if scene.has(Effect::Walls) && p.walls.unwrap_or_default().treatment == Treatment::Penalty {
         let k = p.walls.unwrap_or_default().stiffness;
         let h = 2.0 * (rod.mass / k).sqrt();
@@ -92,6 +123,9 @@ pub fn stable_step(scene: &Scene) -> Option<(f64, &'static str)> {
     }
     Some(best)
 }
+
+/// Factor of the twist term in [`stable_step`] (measured, see there).
+pub const TWIST_STIFFENING: f64 = 2.5;
 
 impl RodScene {
     /// Builds the rod, its surroundings and the stages of its effects.
@@ -145,8 +179,14 @@ impl RodScene {
             fx.post.push(Box::new(Growth::new(g.clone(), rod_params.edge_length())));
         }
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(p.seed);
-        let mut pipe =
-            RodPipeline::new(rod_params, p.dt, fx, &mut rng).map_err(|e| BuildError::Setup(e.to_string()))?;
+        // The initial frames and twist depend only on the preset's rod values:
+        // a failure here is bad input (exit code 2) and names what to change.
+        let mut pipe = RodPipeline::new(rod_params, p.dt, fx, &mut rng).map_err(|e| {
+            BuildError::Input(format!(
+                "the initial rod cannot be set up ({e}); check rod.length, rod.n, rod.beta, rod.initial \
+                 and the clamp angles rod.start.twist_angle / rod.end.twist_angle"
+            ))
+        })?;
         if let Some(g) = &growth {
             pipe.world.reserve(g.max_nodes);
         }
@@ -196,6 +236,9 @@ impl RodScene {
             corner: None,
             min_corner_distance: f64::INFINITY,
             eta: scene.has(Effect::FluidDrag).then(|| p.flow.as_ref().map_or(0.0, |f| f.eta)),
+            walls_on: scene.has(Effect::Walls),
+            stable: stable_step(scene),
+            max_penetration: 0.0,
         })
     }
 
@@ -253,6 +296,29 @@ impl RodScene {
         self.corner
     }
 
+    /// Largest overlap of the filament with the wall over the free nodes,
+    /// `r_f − d` (d the node's distance to the wall, positive inside), or 0
+    /// when no node's surface is past the wall; 0 without the `walls` effect.
+    /// Held (clamped) nodes are skipped: a clamp may anchor behind a wall.
+    pub fn wall_penetration(&self) -> f64 {
+        let Some(wall) = self.wall.as_ref().filter(|_| self.walls_on) else { return 0.0 };
+        let w = &self.pipe.world;
+        let r = w.params.radius;
+        let mut worst = 0.0_f64;
+        for (p, d) in w.rod.x.iter().zip(&w.rod.dof) {
+            if d.is_fixed() || wall.surely_clear(*p, r) {
+                continue;
+            }
+            worst = worst.max(r - wall.query(*p).distance);
+        }
+        worst
+    }
+
+    /// The largest [`Self::wall_penetration`] after any step so far.
+    pub fn max_wall_penetration(&self) -> f64 {
+        self.max_penetration
+    }
+
     /// Nodes touching a wall: those the wall stages acted on this step, plus
     /// those resting on the effective wall (within [`CONTACT_TOLERANCE`] of
     /// the filament radius) that needed no correction this step.
@@ -304,6 +370,7 @@ impl RodScene {
         ];
         if self.wall.is_some() {
             m.push(("wall_contact_fraction", contacts.len() as f64 / x.len() as f64));
+            m.push(("wall_penetration", self.wall_penetration()));
         }
         if let Some(c) = self.corner() {
             m.extend([
@@ -329,12 +396,12 @@ impl RodScene {
 /// Maps a rod failure to the divergence report, with a hint.
 fn sim_error(e: StageError, scene: &RodScene) -> SimError {
     let w = &scene.pipe.world;
-    let d = w.params.edge_length();
-    let h_bend = 2.0 / (16.0 * w.params.alpha / (w.rod.mass * d * d * d)).sqrt();
-    let dt_hint = Some(format!(
-        "try a smaller time step: dt = {:.3e} now, the explicit bending limit is about {h_bend:.3e}",
-        w.dt
-    ));
+    let dt_hint = Some(match scene.stable {
+        Some((h, what)) => {
+            format!("try a smaller time step: dt = {:.3e} now, the estimated stable step is {h:.3e} ({what})", w.dt)
+        }
+        None => format!("try a smaller time step: dt = {:.3e} now", w.dt),
+    });
     let (place, hint) = match &e.error {
         RodError::NonFinite { node, .. } => (format!("node {node}, stage `{}`", e.stage), dt_hint),
         RodError::Projection(crate::rod::projection::ProjectionError::NotConverged { edge, .. }) => {
@@ -359,6 +426,9 @@ impl Model for RodScene {
     fn step(&mut self) -> Result<(), SimError> {
         self.pipe.step().map_err(|e| sim_error(e, self))?;
         self.max_residual = self.max_residual.max(self.pipe.world.projection.residual);
+        if self.walls_on {
+            self.max_penetration = self.max_penetration.max(self.wall_penetration());
+        }
         // Only the tip distance, every step: the full corner metrics sample
         // the flow along the whole thread and are computed per frame.
         if let (Surround::Channel(c), Some(tip)) = (self.surround, self.pipe.world.rod.x.last()) {
@@ -475,6 +545,9 @@ impl Model for RodScene {
         }
         let c = self.pipe.world.counters;
         m.insert("max_constraint_residual".into(), json!(self.max_residual));
+        if self.walls_on {
+            m.insert("max_wall_penetration".into(), json!(self.max_penetration));
+        }
         m.insert("velocity_evals".into(), json!(c.velocity_evals));
         m.insert("wall_queries".into(), json!(c.wall_queries));
         m.insert("projection_fallbacks".into(), json!(c.projection_fallbacks));

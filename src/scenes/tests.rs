@@ -95,3 +95,31 @@ fn stage_list_follows_the_effects() {
         ["elastic_forces", "verlet_predict", "inextensibility_projection", "velocity_update", "frames", "finite_guard"]
     );
 }
+
+#[test]
+fn an_initial_rod_that_cannot_be_set_up_is_an_input_error_naming_keys() {
+    // Found by tests/fuzz_presets.rs: a twisting stiffness of 1e-320 passes
+    // its range check but makes the initial twist solve singular; this was a
+    // start-up failure (exit code 1) whose message named no key.
+    let s = preset::load("twisted_shaft", &["rod.beta=1e-320".to_string()]).unwrap();
+    let e = RodScene::build(&s, BuildMode::Plan).err().expect("the initial twist solve must fail");
+    assert!(matches!(e, super::BuildError::Input(_)), "{e}");
+    assert!(e.to_string().contains("rod.beta") && e.to_string().contains("twist"), "{e}");
+}
+
+#[test]
+fn the_stable_step_includes_the_imposed_twist() {
+    let s = preset::load("hard/twist_far", &[]).unwrap();
+    let (h, what) = super::rod::stable_step(&s).unwrap();
+    // Bending alone: 2/√(16α/(mΔ³)) = 1.378e-4; the twist term divides it by
+    // 1 + 2.5 βτΔ/α with τ = 44.934, Δ = 1/60.
+    let h_bend = 2.0 / (16.0 / (0.0164 / 60f64.powi(3))).sqrt();
+    let expected = h_bend / (1.0 + super::rod::TWIST_STIFFENING * 44.934 / 60.0);
+    assert!((h - expected).abs() < 1e-9 * expected && what.contains("twist"), "{h} {what}");
+    // No imposed twist (a free end lets it out; the edges become L/60.5): the bending limit.
+    let s =
+        preset::load("hard/twist_far", &["rod.end.kind=\"free\"".into(), "rod.end.twist_angle=0.0".into()]).unwrap();
+    let (h, what) = super::rod::stable_step(&s).unwrap();
+    let h_bend = 2.0 / (16.0 / (0.0164 / 60.5f64.powi(3))).sqrt();
+    assert!((h - h_bend).abs() < 1e-9 * h_bend && what.starts_with("bending ("), "{h} {what}");
+}

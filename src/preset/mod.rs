@@ -187,6 +187,12 @@ fn validate(scene: &mut Scene) -> Result<(), Invalid> {
             return Err(Invalid::new("plate", "no [plate] table", "a [plate] table (model = \"plate\")"));
         };
         pl.validate().map_err(|e| e.within("plate"))?;
+        // Checked here, not only when the film is built, so that a bad value
+        // is an input error with its line (it used to surface as a start-up
+        // failure, exit code 1).
+        if let Some(r) = &p.residual {
+            r.validate().map_err(|e| e.within("residual"))?;
+        }
         if let Some(c) = &p.coupling {
             c.validate().map_err(|e| e.within("coupling"))?;
         }

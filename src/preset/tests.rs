@@ -146,3 +146,24 @@ fn every_bundled_preset_parses() {
         from_text(name, &format!("bundled:{name}"), text, vec![]).unwrap_or_else(|e| panic!("{e}"));
     }
 }
+
+#[test]
+fn a_subnormal_rod_length_is_rejected_with_its_key() {
+    // Found by tests/fuzz_presets.rs: 1e-320 passed `positive`, and the
+    // scene failed at start-up with "edge 0 has collapsed" and no key.
+    let e = err(&GOOD.replace("n = 20", "n = 20\nlength = 1e-320"));
+    assert_eq!(e.key.as_deref(), Some("rod.length"), "{e}");
+    assert!(line(&e).is_some(), "{e}");
+}
+
+#[test]
+fn a_bad_residual_strain_is_an_input_error_with_its_line() {
+    // Found by tests/fuzz_presets.rs: `[residual]` was validated only when the
+    // film was built, so `sigma0 = -inf` exited with code 1 and no line.
+    let text =
+        "model = \"plate\"\ndt = 0.1\nsteps = 1\n\n[plate]\nn = 16\n\n[residual]\nkind = \"uniaxial\"\nsigma0 = -inf\n";
+    let e = err(text);
+    assert_eq!(e.key.as_deref(), Some("residual.sigma0"), "{e}");
+    assert_eq!(line(&e), Some(10), "{e}");
+    assert!(from_text("t", "t.toml", &text.replace("-inf", "0.1"), vec![]).is_ok());
+}

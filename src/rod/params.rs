@@ -161,6 +161,15 @@ impl RodParams {
     pub fn validate(&self) -> Result<(), Invalid> {
         check::count_in("n", self.n, 1, 1_000_000)?;
         check::positive("length", self.length)?;
+        // A subnormal length (e.g. 1e-320) passes `positive` but its edges
+        // underflow to zero and the frames cannot be built.
+        if !(self.edge_length().is_normal() && self.length.is_normal()) {
+            return Err(Invalid::new(
+                "length",
+                format!("{:e}", self.length),
+                "a length whose edges L/(n+1) are normal numbers (> 1e-300)",
+            ));
+        }
         check::positive("alpha", self.alpha)?;
         check::non_negative("beta", self.beta)?;
         check::positive("mass", self.mass)?;

@@ -54,7 +54,7 @@ fn cases() -> Vec<Case> {
             name: "n2000",
             outcome: |s| {
                 let t = num(s, "sim_time");
-                let drop = 1e-4 * t * (t + 1e-2) / 2.0;
+                let drop = 1e-4 * t * t / 2.0;
                 let (tip, e, ke) = (num(s, "tip_displacement"), num(s, "energy_total"), num(s, "energy_kinetic"));
                 (
                     format!("tip {tip:.4} vs gt²/2 {drop:.4}, |E|/KE {:.1e}", e.abs() / ke),
@@ -66,7 +66,7 @@ fn cases() -> Vec<Case> {
             name: "wall_slide",
             outcome: |s| {
                 let t = num(s, "sim_time");
-                let z = t * (t + 1e-3) / 2.0;
+                let z = t * t / 2.0;
                 let (tip, pen) = (num(s, "tip_displacement"), num(s, "max_wall_penetration"));
                 (format!("slid {tip:.4} vs t²/2 {z:.4}, overlap {pen:.1e}"), (tip - z).abs() < 1e-4 * z && pen < 1e-5)
             },

@@ -159,9 +159,10 @@ fn a_2000_node_thread_falls_freely_at_its_tip_and_conserves_energy() {
     let r = run("n2000", Some(4000), 500, &[]);
     rod_healthy(&r, "n2000");
     assert_eq!(r.num("nodes"), 2002.0);
-    // t = 40: the tip falls g t(t + dt)/2 (the symplectic step with a constant force).
-    let (g, t, dt) = (1e-4, 40.0, 1e-2);
-    let drop = g * t * (t + dt) / 2.0;
+    // t = 40: the tip falls g t²/2 (Störmer–Verlet with its half-kick start
+    // is exact for a constant force).
+    let (g, t) = (1e-4, 40.0);
+    let drop = g * t * t / 2.0;
     let tip = r.num("tip_displacement");
     assert!((tip - drop).abs() < 1e-3 * drop, "tip moved {tip}, free fall {drop}");
     // Energy: 0 at the start; the kinetic energy gained is ~M g² t²/2.
@@ -175,9 +176,10 @@ fn a_2000_node_thread_falls_freely_at_its_tip_and_conserves_energy() {
 fn a_thread_pressed_into_the_wall_slides_freely_along_it() {
     let r = run("wall_slide", Some(4000), 250, &[]);
     rod_healthy(&r, "wall_slide");
-    // Frictionless straight wall: rigid sliding z = g_z t(t + dt)/2 (8.002 at t = 4).
-    let (t, dt) = (4.0, 1e-3);
-    let z = t * (t + dt) / 2.0;
+    // Frictionless straight wall: rigid sliding z = g_z t²/2 (8 at t = 4);
+    // Störmer–Verlet with its half-kick start is exact for a constant force.
+    let t = 4.0;
+    let z = t * t / 2.0;
     let tip = r.num("tip_displacement");
     assert!((tip - z).abs() < 1e-4 * z, "tip slid {tip}, expected {z}");
     assert!((r.num("end_to_end") - 10.0).abs() < 1e-6, "the thread bent: end-to-end {}", r.num("end_to_end"));
@@ -271,11 +273,11 @@ fn the_stable_step_accounts_for_the_imposed_twist() {
 
 #[test]
 fn helix_grown_to_three_tube_lengths_stays_confined_and_follows_the_growth_law() {
-    // 20 000 steps: L_f from 20.15 to 30.15, past the point (≈ 28) where the
-    // bundled helix_tube stops; the full run to L_f = 60 is in the bench.
-    let r = run("helix_3x", Some(20_000), 1000, &[]);
+    // 40 000 steps of 5e-4: L_f from 20.15 to 30.15, past the point (≈ 28)
+    // where the bundled helix_tube stops; the full run to L_f = 60 is in the bench.
+    let r = run("helix_3x", Some(40_000), 2000, &[]);
     rod_healthy(&r, "helix_3x");
-    let (v, dt, r_eff) = (0.5, 1e-3, 0.95);
+    let (v, dt, r_eff) = (0.5, 5e-4, 0.95);
     let arc = r.series("arc_length");
     // Growth law: the projection realises each step's growth the next step.
     for (k, (a, f)) in arc.iter().zip(&r.frames).enumerate() {

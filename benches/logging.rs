@@ -37,7 +37,7 @@ fn main() {
     let rrd = dir.path().join("run.rrd");
     println!("| scene | steps | headless wall s (median, min–max) | --save wall s | overhead |");
     println!("|---|---|---|---|---|");
-    for (preset, steps) in [("helix_tube", 20_000u64), ("corner_flow", 10_000), ("wrinkles_uniform", 400)] {
+    for (preset, steps) in [("helix_tube", 60_000u64), ("corner_flow", 40_000), ("wrinkles_uniform", 1_000)] {
         let (mut plain, mut saved) = (Vec::new(), Vec::new());
         for k in 0..5 {
             plain.push(wall_s(preset, steps, None, dir.path(), 2 * k));

@@ -421,6 +421,7 @@ fn run(args: RunArgs) -> Result<()> {
         stop: stop.clone(),
         progress,
         start_paused: args.paused,
+        snapshot_prefix: Some(PathBuf::from("snapshots").join(scene.name.replace('/', "-"))),
     };
     let (ctl_tx, ctl_rx) = crossbeam::channel::unbounded::<Control>();
     let keys = if args.headless { None } else { crate::keys::KeyReader::start(ctl_tx) };

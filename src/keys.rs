@@ -2,7 +2,8 @@
 //! terminal mapped to [`Control`] messages for the simulation thread.
 //!
 //! Keys: space or `p` pause/resume, `n` one step while paused, `+` log
-//! twice as often, `-` half as often, `q` quit (everything is flushed, as
+//! twice as often, `-` half as often, `s` save the current state to its
+//! own `.rrd` (`snapshots/<preset>-step<N>.rrd`), `q` quit (everything is flushed, as
 //! on Ctrl-C). The terminal is put in non-canonical, no-echo mode while the
 //! run lasts and restored when the [`KeyReader`] is dropped; signals stay
 //! on, so Ctrl-C still interrupts. Only on Unix, and only when standard
@@ -12,7 +13,7 @@ use crate::sim::Control;
 use crossbeam::channel::Sender;
 
 /// The help line printed when keys are on.
-pub const HELP: &str = "keys: space pause/resume · n step · + / - logging cadence · q quit";
+pub const HELP: &str = "keys: space pause/resume · n step · + / - logging cadence · s snapshot · q quit";
 
 /// The control a key stands for, if any.
 pub fn control_for(byte: u8) -> Option<Control> {
@@ -21,6 +22,7 @@ pub fn control_for(byte: u8) -> Option<Control> {
         b'n' => Some(Control::Step),
         b'+' | b'=' => Some(Control::Faster),
         b'-' | b'_' => Some(Control::Slower),
+        b's' => Some(Control::Snapshot),
         b'q' | b'Q' => Some(Control::Quit),
         _ => None,
     }
@@ -117,6 +119,7 @@ mod tests {
         assert_eq!(control_for(b'n'), Some(Control::Step));
         assert_eq!(control_for(b'+'), Some(Control::Faster));
         assert_eq!(control_for(b'-'), Some(Control::Slower));
+        assert_eq!(control_for(b's'), Some(Control::Snapshot));
         assert_eq!(control_for(b'q'), Some(Control::Quit));
         assert_eq!(control_for(b'x'), None);
     }

@@ -13,6 +13,7 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 fn run_with(controls: &[Control], start_paused: bool, save: &std::path::Path) -> biofilm::sim::runner::RunOutcome {
+    let snapshots = save.with_extension("").with_file_name("snap");
     let scene = preset::load("cantilever", &[]).unwrap();
     let model = build(&scene, BuildMode::Run).unwrap();
     let sinks = Sinks { save: Some(save.to_path_buf()), ..Default::default() };
@@ -29,6 +30,7 @@ fn run_with(controls: &[Control], start_paused: bool, save: &std::path::Path) ->
         stop: Arc::new(AtomicBool::new(false)),
         progress: ProgressMode::Quiet,
         start_paused,
+        snapshot_prefix: Some(snapshots.to_path_buf()),
     };
     let (_, outcome) = run(model, Some(logger), cfg, rx, |_| {});
     drop(tx);
@@ -75,4 +77,22 @@ fn faster_logging_halves_the_cadence() {
     let steps: Vec<i64> = c.entity("rod/centerline").unwrap().steps.iter().copied().collect();
     assert_eq!(steps.len(), 1000 / 8 + 1, "frames every 8 steps: {:?}", &steps[..5.min(steps.len())]);
     assert_eq!(steps[1], 8);
+}
+
+#[test]
+fn a_snapshot_saves_the_current_state_with_its_blueprint() {
+    let d = tempfile::tempdir().unwrap();
+    let rrd = d.path().join("run.rrd");
+    let out = run_with(&[Control::Step, Control::Step, Control::Step, Control::Snapshot, Control::Quit], true, &rrd);
+    assert_eq!(out.steps, 3);
+    let snap = read_rrd(&d.path().join("snap-step3.rrd")).expect("the snapshot decodes");
+    let steps = &snap.entity("rod/centerline").expect("centerline in the snapshot").steps;
+    assert_eq!(steps.iter().copied().collect::<Vec<_>>(), vec![3], "one frame, the state at the key press");
+    assert!(!snap.blueprint_entities.is_empty(), "the snapshot opens on the scene's layout");
+    // The same state as the run's own frame at step 3.
+    let run = read_rrd(&rrd).unwrap();
+    assert_eq!(
+        snap.entity("metrics/energy_bend").unwrap().scalars.last(),
+        run.entity("metrics/energy_bend").unwrap().scalars.last()
+    );
 }

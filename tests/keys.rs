@@ -34,6 +34,7 @@ fn run_with_keys(keys: &[u8], extra: &[&str]) -> (i32, serde_json::Value, String
         .arg(&summary)
         .args(extra)
         .env("PATH", "/nonexistent")
+        .current_dir(d.path())
         .stdin(Stdio::from(slave.try_clone().unwrap()))
         .stdout(Stdio::from(slave.try_clone().unwrap()))
         .stderr(Stdio::from(slave))
@@ -75,13 +76,16 @@ fn run_with_keys(keys: &[u8], extra: &[&str]) -> (i32, serde_json::Value, String
 
 #[test]
 fn paused_run_takes_exactly_the_steps_asked_for_and_quit_flushes_a_valid_file() {
-    let (code, s, printed, d) = run_with_keys(b"nnnq", &["--steps", "1000000"]);
+    let (code, s, printed, d) = run_with_keys(b"nnnsq", &["--steps", "1000000"]);
     assert_eq!(code, 130, "quit is an interruption with everything saved:\n{printed}");
     assert_eq!(s["steps"], 3, "three single steps while paused:\n{printed}");
     assert_eq!(s["interrupted"], true);
     let c = biofilm::viz::decode::read_rrd(&d.path().join("run.rrd")).expect("the recording decodes");
     let steps: Vec<i64> = c.entity("rod/centerline").expect("centerline").steps.iter().copied().collect();
     assert_eq!(steps, vec![0, 1, 2, 3], "every frame up to the quit is in the file");
+    // `s` saved the state at step 3 to its own file, relative to the working folder.
+    let snap = biofilm::viz::decode::read_rrd(&d.path().join("snapshots/cantilever-step3.rrd")).expect("the snapshot");
+    assert!(snap.entity("rod/centerline").is_some(), "{printed}");
 }
 
 #[test]

@@ -28,6 +28,8 @@ pub enum Control {
     Faster,
     /// Log half as often.
     Slower,
+    /// Save the current state to its own `.rrd` (see [`RunConfig::snapshot_prefix`]).
+    Snapshot,
     /// Stop, flushing everything.
     Quit,
 }
@@ -58,6 +60,8 @@ pub struct RunConfig {
     pub progress: ProgressMode,
     /// Start paused (controls decide when to go).
     pub start_paused: bool,
+    /// Snapshots go to `<prefix>-step<N>.rrd`; `None` turns them off.
+    pub snapshot_prefix: Option<std::path::PathBuf>,
 }
 
 /// A progress report from the simulation thread.
@@ -95,6 +99,20 @@ pub struct RunOutcome {
 fn log_frame(logger: &mut Option<Logger>, model: &mut dyn Model, step: u64) {
     if let Some(l) = logger.as_mut() {
         l.send(Frame { step, time: model.time(), items: model.frame() });
+    }
+}
+
+/// Writes the model's current state to `<prefix>-step<step>.rrd`, reporting on stderr.
+fn snapshot(model: &mut dyn Model, step: u64, prefix: Option<&std::path::Path>) {
+    let Some(prefix) = prefix else {
+        eprintln!("note: snapshots are off for this run");
+        return;
+    };
+    let path = std::path::PathBuf::from(format!("{}-step{step}.rrd", prefix.display()));
+    let frame = Frame { step, time: model.time(), items: model.frame() };
+    match crate::viz::logger::write_snapshot(&path, &model.layout(), &model.static_items(), &frame) {
+        Ok(()) => eprintln!("snapshot of step {step} saved to {}", path.display()),
+        Err(e) => eprintln!("warning: no snapshot: {e}"),
     }
 }
 
@@ -198,6 +216,7 @@ fn simulate(
                         log_every = log_every.saturating_mul(2);
                         log_interval *= 2.0;
                     }
+                    Some(Control::Snapshot) => snapshot(model.as_mut(), step, cfg.snapshot_prefix.as_deref()),
                     Some(Control::Quit) => {
                         interrupted = true;
                         break 'run;

@@ -12,7 +12,7 @@ use super::frame::{Colormap, Fill, Frame, Item};
 use super::layout::Layout;
 use crossbeam::channel::{Receiver, Sender, TrySendError, bounded};
 use rerun::RecordingStream;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::thread::JoinHandle;
 
 /// Where the recording goes.
@@ -57,6 +57,14 @@ pub enum LoggerError {
     /// A file sink could not be opened.
     #[error("cannot open the recording file: {0}")]
     File(#[from] rerun::sink::FileSinkError),
+    /// A snapshot's folder could not be created, or its file not completed.
+    #[error("snapshot {path}: {reason}")]
+    Snapshot {
+        /// The file.
+        path: String,
+        /// Why.
+        reason: String,
+    },
     /// A gRPC URL was malformed.
     #[error("bad viewer URL `{url}`: {reason}")]
     Url {
@@ -284,6 +292,28 @@ fn run(rec: Option<RecordingStream>, mut csv: Option<CsvSink>, rx: Receiver<Msg>
         }
     }
     logged
+}
+
+/// Writes the current state as its own recording: the static geometry, one
+/// frame and the scene's blueprint (the terminal's snapshot key).
+pub fn write_snapshot(path: &Path, layout: &Layout, statics: &[Item], frame: &Frame) -> Result<(), LoggerError> {
+    let fail = |reason: String| LoggerError::Snapshot { path: path.display().to_string(), reason };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
+    }
+    let rec = rerun::RecordingStreamBuilder::new("biofilm")
+        .recording_name(format!("snapshot at step {}", frame.step))
+        .with_blueprint(blueprint(layout, true))
+        .save(path)?;
+    for it in statics {
+        log_item(&rec, it, true);
+    }
+    rec.set_time_sequence("step", frame.step as i64);
+    rec.set_duration_secs("sim_time", frame.time);
+    for it in &frame.items {
+        log_item(&rec, it, false);
+    }
+    rec.flush_blocking().map_err(|e| fail(e.to_string()))
 }
 
 fn log_item(rec: &RecordingStream, item: &Item, is_static: bool) {

@@ -68,6 +68,11 @@ fn tv_tolerance_order_is_one_half() {
 }
 
 #[test]
+fn helix_time_step_order_is_at_least_one() {
+    check(&quick(Which::Helix), 0.3);
+}
+
+#[test]
 fn corner_thread_time_step_is_first_order() {
     check(&quick(Which::Corner), 0.2);
 }

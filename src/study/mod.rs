@@ -20,6 +20,7 @@
 pub mod cells;
 pub mod corner;
 pub mod flow;
+pub mod helix;
 pub mod output;
 pub mod plate;
 pub mod rod;
@@ -35,6 +36,8 @@ pub use timing::Timing;
 pub enum Which {
     /// Rod engine: node count (cantilever), time step (free rod), projection tolerance.
     Rod,
+    /// Helix in a tube (Fig. 4): time step through the instability.
+    Helix,
     /// Corner-flow thread: time step of the thread in the embedded flow.
     Corner,
     /// Channel flow solve: grid resolution against the duct series.
@@ -54,7 +57,7 @@ impl Which {
     pub fn expand(self) -> Vec<Which> {
         use Which::*;
         match self {
-            All => vec![Rod, Corner, Flow, Plate, Cells, Tv],
+            All => vec![Rod, Helix, Corner, Flow, Plate, Cells, Tv],
             w => vec![w],
         }
     }
@@ -63,6 +66,7 @@ impl Which {
     pub fn name(self) -> &'static str {
         match self {
             Which::Rod => "rod",
+            Which::Helix => "helix",
             Which::Corner => "corner",
             Which::Flow => "flow",
             Which::Plate => "plate",
@@ -256,6 +260,7 @@ pub fn run(which: Which, opts: &StudyOptions) -> Result<Vec<StudyReport>, StudyE
             let t0 = Instant::now();
             let mut r = match w {
                 Which::Rod => rod::study(opts),
+                Which::Helix => helix::study(opts),
                 Which::Corner => corner::study(opts),
                 Which::Flow => flow::study(opts),
                 Which::Plate => plate::study(opts),

@@ -43,9 +43,10 @@ impl KeyReader {
             if !std::io::stdin().is_terminal() {
                 return None;
             }
-            let saved = raw_mode()?;
+            // Built first, so that a failed spawn restores the terminal on drop.
+            let reader = Self { saved: Some(raw_mode()?) };
             std::thread::Builder::new().name("keys".into()).spawn(move || read_keys(tx)).ok()?;
-            Some(Self { saved: Some(saved) })
+            Some(reader)
         }
         #[cfg(not(unix))]
         {

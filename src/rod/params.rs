@@ -157,6 +157,17 @@ fn unit_vector(key: &str, v: [f64; 3]) -> Result<(), Invalid> {
 }
 
 impl RodParams {
+    /// Largest stable Verlet step for bending with edges of length `edge`:
+    /// `2/ω_max`, `ω_max = √(16α/(mΔ³))` (the top of the discrete biharmonic spectrum).
+    pub fn bending_step_limit_for(&self, edge: f64) -> f64 {
+        2.0 / (16.0 * self.alpha / (self.mass * edge * edge * edge)).sqrt()
+    }
+
+    /// [`Self::bending_step_limit_for`] at the rest edge length.
+    pub fn bending_step_limit(&self) -> f64 {
+        self.bending_step_limit_for(self.edge_length())
+    }
+
     /// Range-checks every value.
     pub fn validate(&self) -> Result<(), Invalid> {
         check::count_in("n", self.n, 1, 1_000_000)?;

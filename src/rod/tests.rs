@@ -221,8 +221,6 @@ fn euler_column_stable_below_and_buckles_above_the_critical_load() {
     assert!(above > 0.1, "1.1 P_c: tip offset only reached {above:e}");
 }
 
-use crate::study::rod::bending_step_limit;
-
 /// Static cantilever deflection (the rod study's case); panics if it does not come to rest.
 fn cantilever_deflection(n: usize, load: f64) -> f64 {
     crate::study::rod::cantilever_deflection(n, load)
@@ -267,7 +265,7 @@ fn twisted_shaft(factor: f64) -> f64 {
         initial: super::params::InitialShape { bow: 1e-5, ..Default::default() },
         ..RodParams::default()
     };
-    let h = 0.4 * bending_step_limit(&p);
+    let h = 0.4 * p.bending_step_limit();
     let mut pipe = RodPipeline::new(p, h, effects(vec![], None, true), &mut rng()).unwrap();
     let mut max_off: f64 = 0.0;
     for _ in 0..(3.0 / h) as usize {
@@ -302,7 +300,7 @@ fn free_rod(steps: usize, method: super::projection::ProjectionMethod, factor: f
         initial: super::params::InitialShape { bow: 0.1, ..Default::default() },
         ..RodParams::default()
     };
-    let h = factor * bending_step_limit(&p);
+    let h = factor * p.bending_step_limit();
     let mut pipe = RodPipeline::new(p, h, effects(vec![], None, false), &mut rng()).unwrap();
     let e0 = pipe.energies().total();
     let l0 = pipe.world.rod.rest_length();

@@ -98,7 +98,7 @@ pub fn stable_step(scene: &Scene) -> Option<(f64, &'static str)> {
     // Growth splits edges at split_factor × Δ into halves: the shortest edge.
     let d = rod.edge_length()
         * p.growth.as_ref().filter(|_| scene.has(Effect::Growth)).map_or(1.0, |g| (0.5 * g.split_factor).min(1.0));
-    let h_bend = 2.0 / (16.0 * rod.alpha / (rod.mass * d * d * d)).sqrt();
+    let h_bend = rod.bending_step_limit_for(d);
     let mut best = (h_bend, "bending (2/√(16α/(mΔ³)))");
     if scene.has(Effect::Twist) {
         // The largest imposed twist over the run (clamps turned at a rate wind on).

@@ -9,11 +9,8 @@
 //! dominates, as it does at the paper's η.
 
 use super::timing::time_repeats;
-use super::{Sample, StudyError, StudyOptions, StudyReport, Sweep, model_error};
+use super::{Sample, StudyError, StudyOptions, StudyReport, Sweep, max_distance, model_error, rod_preset_at};
 use crate::math::DVec3;
-use crate::preset;
-use crate::scenes::{BuildMode, rod::RodScene};
-use crate::sim::Model;
 
 /// Relative accuracy a recommended step must reach.
 pub const TOLERANCE: f64 = 0.01;
@@ -21,17 +18,9 @@ pub const TOLERANCE: f64 = 0.01;
 /// Simulated time at which runs are compared.
 const T: f64 = 2.0;
 
-/// Node positions of the `corner_flow` thread at time `T` with step `dt`.
+/// Node positions of the `corner_flow` thread at time `T` with step `dt`, and its length.
 pub fn thread_at_t(dt: f64) -> Result<(Vec<DVec3>, f64), String> {
-    let steps = (T / dt).round() as u64;
-    let sets = vec![format!("dt={dt:e}"), format!("steps={steps}")];
-    let s = preset::load("corner_flow", &sets).map_err(|e| e.to_string())?;
-    let length = s.preset.rod.map_or(1.0, |r| r.length);
-    let mut m = RodScene::build(&s, BuildMode::Run).map_err(|e| e.to_string())?;
-    for _ in 0..steps {
-        m.step().map_err(|e| e.to_string())?;
-    }
-    Ok((m.pipe.world.rod.x.clone(), length))
+    rod_preset_at("corner_flow", &[], dt, T)
 }
 
 /// Runs the corner study.
@@ -43,7 +32,7 @@ pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
     for &dt in dts {
         let (time, (x, _)) =
             time_repeats(opts.repeats, || thread_at_t(dt)).map_err(|e| model_error("corner", "dt", dt, e))?;
-        let err = x.iter().zip(&reference).map(|(a, b)| (*a - *b).length()).fold(0.0, f64::max) / length;
+        let err = max_distance(&x, &reference) / length;
         samples.push(Sample { setting: dt, h: dt, error: err, time });
     }
     Ok(StudyReport {

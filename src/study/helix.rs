@@ -15,11 +15,8 @@
 //! 1.5e-4, 3.9e-5). The theory is therefore stated as a lower bound.
 
 use super::timing::time_repeats;
-use super::{Sample, StudyError, StudyOptions, StudyReport, Sweep, model_error};
+use super::{Sample, StudyError, StudyOptions, StudyReport, Sweep, max_distance, model_error, rod_preset_at};
 use crate::math::DVec3;
-use crate::preset;
-use crate::scenes::{BuildMode, rod::RodScene};
-use crate::sim::Model;
 
 /// Relative accuracy (of the tube radius) a recommended step must reach.
 pub const TOLERANCE: f64 = 0.01;
@@ -29,14 +26,7 @@ const T: f64 = 12.0;
 
 /// Node positions of the n = 60 `helix_tube` filament at `T` with step `dt`.
 pub fn helix_at_t(dt: f64) -> Result<Vec<DVec3>, String> {
-    let steps = (T / dt).round() as u64;
-    let sets = vec!["rod.n=60".to_string(), format!("dt={dt:e}"), format!("steps={steps}")];
-    let s = preset::load("helix_tube", &sets).map_err(|e| e.to_string())?;
-    let mut m = RodScene::build(&s, BuildMode::Run).map_err(|e| e.to_string())?;
-    for _ in 0..steps {
-        m.step().map_err(|e| e.to_string())?;
-    }
-    Ok(m.pipe.world.rod.x.clone())
+    rod_preset_at("helix_tube", &["rod.n=60".to_string()], dt, T).map(|(x, _)| x)
 }
 
 /// Runs the helix study.
@@ -51,7 +41,7 @@ pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
             return Err(model_error("helix", "dt", dt, "a different number of nodes than the reference (insertion)"));
         }
         // Tube radius 1: the distance is relative to it.
-        let err = x.iter().zip(&reference).map(|(a, b)| (*a - *b).length()).fold(0.0, f64::max);
+        let err = max_distance(&x, &reference);
         samples.push(Sample { setting: dt, h: dt, error: err, time });
     }
     Ok(StudyReport {

@@ -164,7 +164,12 @@ impl Sweep {
     /// cheapest by construction; comparing measured times instead would let
     /// the machine's noise pick between settings that cost about the same.
     pub fn cheapest_within(&self, tol: f64) -> Option<&Sample> {
-        self.samples.iter().find(|s| s.error <= tol)
+        self.recommended_index(tol).map(|j| &self.samples[j])
+    }
+
+    /// Index of [`Sweep::cheapest_within`] in `samples`.
+    pub fn recommended_index(&self, tol: f64) -> Option<usize> {
+        self.samples.iter().position(|s| s.error <= tol)
     }
 }
 
@@ -244,6 +249,33 @@ pub enum StudyError {
         /// Cause.
         message: String,
     },
+}
+
+/// `maxᵢ |aᵢ − bᵢ|`: the error of a run's node positions against a reference run's.
+pub fn max_distance(a: &[crate::math::DVec3], b: &[crate::math::DVec3]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| (*p - *q).length()).fold(0.0, f64::max)
+}
+
+/// Node positions of a bundled rod preset at time `t_end`, stepped at `dt`
+/// with the overrides `sets`, and the preset's rod length.
+pub fn rod_preset_at(
+    preset: &str,
+    sets: &[String],
+    dt: f64,
+    t_end: f64,
+) -> Result<(Vec<crate::math::DVec3>, f64), String> {
+    use crate::scenes::{BuildMode, rod::RodScene};
+    use crate::sim::Model;
+    let steps = (t_end / dt).round() as u64;
+    let mut all = sets.to_vec();
+    all.extend([format!("dt={dt:e}"), format!("steps={steps}")]);
+    let s = crate::preset::load(preset, &all).map_err(|e| e.to_string())?;
+    let length = s.preset.rod.map_or(1.0, |r| r.length);
+    let mut m = RodScene::build(&s, BuildMode::Run).map_err(|e| e.to_string())?;
+    for _ in 0..steps {
+        m.step().map_err(|e| e.to_string())?;
+    }
+    Ok((m.pipe.world.rod.x.clone(), length))
 }
 
 /// Shorthand for a model failure inside a sweep.

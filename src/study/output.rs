@@ -26,14 +26,8 @@ type RunId = (usize, usize);
 /// Markers for the CSV: on the Pareto front, and the recommended run of its sweep.
 fn flags(r: &StudyReport) -> (Vec<RunId>, Vec<RunId>) {
     let front = r.pareto_front().iter().map(|f| (f.sweep, f.sample)).collect();
-    let mut rec = Vec::new();
-    for (i, sw) in r.sweeps.iter().enumerate() {
-        if let Some(s) = sw.cheapest_within(sw.tolerance)
-            && let Some(j) = sw.samples.iter().position(|x| std::ptr::eq(x, s))
-        {
-            rec.push((i, j));
-        }
-    }
+    let rec =
+        r.sweeps.iter().enumerate().filter_map(|(i, sw)| sw.recommended_index(sw.tolerance).map(|j| (i, j))).collect();
     (front, rec)
 }
 

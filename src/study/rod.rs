@@ -13,7 +13,7 @@
 //!   by the constraint residual the solve leaves).
 
 use super::timing::time_repeats;
-use super::{Sample, StudyError, StudyOptions, StudyReport, Sweep, model_error};
+use super::{Sample, StudyError, StudyOptions, StudyReport, Sweep, max_distance, model_error};
 use crate::math::DVec3;
 use crate::rod::forces::{Damping, EndLoad};
 use crate::rod::projection::ProjectionMethod;
@@ -27,13 +27,6 @@ pub const TOLERANCE: f64 = 1e-2;
 
 fn rng() -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(7)
-}
-
-/// Largest stable Verlet step for bending, `2/ω_max` with
-/// `ω_max = √(16α/(mΔ³))` (the top of the discrete biharmonic spectrum).
-pub fn bending_step_limit(p: &RodParams) -> f64 {
-    let d = p.edge_length();
-    2.0 / (16.0 * p.alpha / (p.mass * d * d * d)).sqrt()
 }
 
 fn effects(forces: Vec<Box<dyn Stage>>, damping: Option<f64>) -> RodEffects {
@@ -51,7 +44,7 @@ fn effects(forces: Vec<Box<dyn Stage>>, damping: Option<f64>) -> RodEffects {
 /// time units) within 80 time units.
 pub fn cantilever_deflection(n: usize, load: f64) -> Result<Option<f64>, StageError> {
     let p = RodParams { n, length: 1.0, alpha: 1.0, mass: 1.0 / (n as f64 + 2.0), ..RodParams::default() };
-    let h = 0.4 * bending_step_limit(&p);
+    let h = 0.4 * p.bending_step_limit();
     // Critical damping of the first mode, ω₁ = 3.516 √(α/(μL⁴)), μ ≈ 1.
     let rate = 2.0 * 3.516;
     let f = EndLoad { force: DVec3::new(load, 0.0, 0.0), node: -1 };
@@ -98,11 +91,6 @@ fn free_rod_params(method: ProjectionMethod, tol: f64) -> RodParams {
     }
 }
 
-/// `maxᵢ |aᵢ − bᵢ|` (the rod has length 1, so this is relative to L).
-fn max_distance(a: &[DVec3], b: &[DVec3]) -> f64 {
-    a.iter().zip(b).map(|(p, q)| (*p - *q).length()).fold(0.0, f64::max)
-}
-
 fn n_sweep(opts: &StudyOptions) -> Result<Sweep, StudyError> {
     // δ/L = 1e-4: geometric nonlinearity ~1e-8, far below the errors.
     let load = 3e-4;
@@ -137,7 +125,7 @@ const DT_FACTORS: [f64; 6] = [0.8, 0.4, 0.2, 0.1, 0.05, 0.025];
 const T_FREE: f64 = 0.5;
 
 fn dt_sweep(opts: &StudyOptions, method: ProjectionMethod, reference: &[DVec3]) -> Result<Sweep, StudyError> {
-    let h_lim = bending_step_limit(&free_rod_params(method, 1e-12));
+    let h_lim = free_rod_params(method, 1e-12).bending_step_limit();
     let factors: &[f64] = if opts.quick { &DT_FACTORS[3..] } else { &DT_FACTORS };
     let name = match method {
         ProjectionMethod::Symplectic => "dt (symplectic)",
@@ -169,7 +157,7 @@ fn dt_sweep(opts: &StudyOptions, method: ProjectionMethod, reference: &[DVec3]) 
 
 fn tol_sweep(opts: &StudyOptions) -> Result<Sweep, StudyError> {
     let method = ProjectionMethod::Symplectic;
-    let h_lim = bending_step_limit(&free_rod_params(method, 1e-12));
+    let h_lim = free_rod_params(method, 1e-12).bending_step_limit();
     let dt = T_FREE / (T_FREE / (0.2 * h_lim)).round();
     let reference = free_rod_positions(method, dt, 1e-13, T_FREE).map_err(|e| model_error("rod", "tol", 1e-13, e))?;
     let tols: &[f64] = if opts.quick { &[1e-3, 1e-4, 1e-5, 1e-6] } else { &[1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8] };
@@ -193,7 +181,7 @@ fn tol_sweep(opts: &StudyOptions) -> Result<Sweep, StudyError> {
 
 /// Runs the rod study.
 pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
-    let h_ref = bending_step_limit(&free_rod_params(ProjectionMethod::Symplectic, 1e-12)) * DT_FACTORS[5] / 8.0;
+    let h_ref = free_rod_params(ProjectionMethod::Symplectic, 1e-12).bending_step_limit() * DT_FACTORS[5] / 8.0;
     let dt_ref = T_FREE / (T_FREE / h_ref).round();
     let reference = free_rod_positions(ProjectionMethod::Symplectic, dt_ref, 1e-13, T_FREE)
         .map_err(|e| model_error("rod", "dt (reference)", dt_ref, e))?;

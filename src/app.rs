@@ -261,7 +261,10 @@ fn check_one(spec: &str, sets: &[String]) -> Result<()> {
     }
     print_groups(&scene);
     if let Some(g) = scenes::rod::drag_groups(&scene) {
-        let regime = if g.elastoviscous > 10.0 {
+        let regime = if g.node_relaxation > g.advection {
+            "but the node velocities relax more slowly than the flow passes the thread (L/U): \
+             inertia and the initial velocity set the early motion"
+        } else if g.elastoviscous > 10.0 {
             "≫ 1: the flow carries the thread like a string and η only rescales its response time"
         } else if g.elastoviscous < 0.1 {
             "≪ 1: the thread keeps its shape"
@@ -334,6 +337,9 @@ fn print_groups(scene: &Scene) {
         );
         if let Some(f) = &p.flow {
             print!(", η = {:e}, κ = {:e}", f.eta, f.kappa);
+            if f.eta_scale != 1.0 {
+                print!(" (drag uses η · eta_scale = {:e} · {:e} = {:e})", f.eta, f.eta_scale, f.eta_effective());
+            }
         }
         println!();
     }

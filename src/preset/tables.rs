@@ -150,6 +150,13 @@ pub struct FlowParams {
     /// η = μ_f U₀ λ / (E_Y I / λ²), viscous over elastic forces (paper eq.
     /// newtondiscretedimensionless2). Default 3000 (Fig. 7).
     pub eta: f64,
+    /// Factor on η in the drag: the equation is integrated with
+    /// `η_eff = eta · eta_scale`. Default 1 (the paper's equation as
+    /// printed). The corner presets keep the paper's η and set 1/2000, a
+    /// calibration fitted so that the paper's thresholds in η (reach below
+    /// 4000, dragged above 8000) fall at the paper's values; see the README,
+    /// "Where the paper needs care".
+    pub eta_scale: f64,
     /// κ = r/L, the thread's aspect ratio in Cox's formula. Default 0.05 (Fig. 7).
     pub kappa: f64,
     /// Keep both terms of Cox's expansion (true) or only the leading 1/ln κ term. Default true.
@@ -191,6 +198,7 @@ impl Default for FlowParams {
         Self {
             kind: FlowKind::Poiseuille,
             eta: 3000.0,
+            eta_scale: 1.0,
             kappa: 0.05,
             second_order: true,
             drag_weights: DragWeights::Thread,
@@ -206,9 +214,15 @@ impl Default for FlowParams {
 }
 
 impl FlowParams {
+    /// The η the drag uses, `eta · eta_scale`.
+    pub fn eta_effective(&self) -> f64 {
+        self.eta * self.eta_scale
+    }
+
     /// Range checks.
     pub fn validate(&self) -> Result<(), Invalid> {
         check::non_negative("eta", self.eta)?;
+        check::positive("eta_scale", self.eta_scale)?;
         check::in_open_range("kappa", self.kappa, 0.0, 0.5)?;
         check::positive("max_speed", self.max_speed)?;
         check::positive("length_scale", self.length_scale)?;

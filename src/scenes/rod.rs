@@ -45,10 +45,13 @@ pub struct RodScene {
     color_scale: f64,
     tip0: DVec3,
     max_residual: f64,
+    /// The corner opposite the attachment (corner channels only).
+    target_corner: Option<DVec3>,
     /// First time the free end came within reach of the opposite corner.
     corner: Option<f64>,
     min_corner_distance: f64,
-    eta: Option<f64>,
+    /// The preset's η and the η the drag uses (`eta · eta_scale`).
+    eta: Option<(f64, f64)>,
     /// Whether the `walls` effect acts (the wall may exist only for drawing).
     walls_on: bool,
     /// The stable-step estimate of the scene, for the divergence hint.
@@ -68,10 +71,13 @@ pub struct CornerMetrics {
     /// End-to-end distance from the attachment to the free end.
     pub end_to_end: f64,
     /// Angle of the end-to-end vector, in the mid-plane, to the outlet
-    /// axis +y [deg]: 0 aligned with the stream, 90 across it towards the
-    /// outer wall, about 135 pointing at the opposite corner.
+    /// axis +y [deg], in (−180, 180]: 0 aligned with the stream, +90 across
+    /// it towards the outer wall, −90 towards the inner wall (upstream along
+    /// the inlet arm); from the inner wall the outer corner is near +135,
+    /// from the outer wall the inner corner near −45.
     pub angle_deg: f64,
-    /// Distance from the free end to the opposite (outer) corner on the mid-plane.
+    /// Distance from the free end to the corner opposite the attachment
+    /// ([`CornerChannel::opposite_corner`]) on the mid-plane.
     pub distance_to_corner: f64,
     /// Mean angle between the thread's edges and the local flow [deg, 0–90],
     /// over edges where the fluid moves.
@@ -162,7 +168,7 @@ pub fn drag_groups(scene: &Scene) -> Option<DragGroups> {
         crate::rod::forces::DragWeights::Thread => 1.0,
         crate::rod::forces::DragWeights::Lambda => l,
     };
-    let gamma_perp = f.eta * std::f64::consts::TAU * coef.perp * weights;
+    let gamma_perp = f.eta_effective() * std::f64::consts::TAU * coef.perp * weights;
     let node_weight = rod.edge_length() / l;
     let u = f.max_speed;
     const LAMBDA1: f64 = 1.875_104_068_711_961;
@@ -218,7 +224,12 @@ impl RodScene {
             let f = p.flow.clone().unwrap_or_default();
             let (field, note) = flow_field::build(p, mode)?;
             let coef = if f.second_order { CoxCoefficients::new(f.kappa) } else { CoxCoefficients::leading(f.kappa) };
-            fx.implicit.push(Box::new(CoxDrag { field: field.clone(), coef, eta: f.eta, weights: f.drag_weights }));
+            fx.implicit.push(Box::new(CoxDrag {
+                field: field.clone(),
+                coef,
+                eta: f.eta_effective(),
+                weights: f.drag_weights,
+            }));
             flow = Some(field);
             flow_note = Some(note);
         }
@@ -283,6 +294,10 @@ impl RodScene {
             }
         }
         let tip0 = pipe.world.rod.x.last().copied().unwrap_or_default();
+        let target_corner = match (surround, pipe.world.rod.x.first()) {
+            (Surround::Channel(c), Some(&a)) => Some(c.opposite_corner(a)),
+            _ => None,
+        };
         Ok(Self {
             pipe,
             view,
@@ -292,10 +307,13 @@ impl RodScene {
             flow_note,
             color_scale,
             tip0,
+            target_corner,
             max_residual: 0.0,
             corner: None,
             min_corner_distance: f64::INFINITY,
-            eta: scene.has(Effect::FluidDrag).then(|| p.flow.as_ref().map_or(0.0, |f| f.eta)),
+            eta: scene
+                .has(Effect::FluidDrag)
+                .then(|| p.flow.as_ref().map_or((0.0, 0.0), |f| (f.eta, f.eta_effective()))),
             walls_on: scene.has(Effect::Walls),
             stable: stable_step(scene),
             max_penetration: 0.0,
@@ -323,7 +341,7 @@ impl RodScene {
         let d = tip - a;
         // Angle from +y, counted towards +x (the outer wall).
         let angle_deg = d.x.atan2(d.y).to_degrees();
-        let distance_to_corner = Self::tip_to_corner(&c, tip);
+        let distance_to_corner = self.tip_to_corner(&c, tip);
         let mut angle_to_flow_deg = 0.0;
         if let Some(f) = &self.flow {
             let (mut sum, mut count) = (0.0, 0usize);
@@ -344,9 +362,9 @@ impl RodScene {
         Some(CornerMetrics { end_to_end: d.length(), angle_deg, distance_to_corner, angle_to_flow_deg })
     }
 
-    /// Mid-plane distance from `tip` to the opposite (outer) corner.
-    fn tip_to_corner(c: &CornerChannel, tip: DVec3) -> f64 {
-        let oc = c.outer_corner();
+    /// Mid-plane distance from `tip` to the corner opposite the attachment.
+    fn tip_to_corner(&self, c: &CornerChannel, tip: DVec3) -> f64 {
+        let oc = self.target_corner.unwrap_or_else(|| c.outer_corner());
         DVec3::new(tip.x - oc.x, tip.y - oc.y, 0.0).length()
     }
 
@@ -354,6 +372,12 @@ impl RodScene {
     /// widths of the opposite corner.
     pub fn time_to_corner(&self) -> Option<f64> {
         self.corner
+    }
+
+    /// Closest mid-plane approach of the free end to the opposite corner
+    /// over the steps so far (infinite before the first step).
+    pub fn min_corner_distance(&self) -> f64 {
+        self.min_corner_distance
     }
 
     /// Largest overlap of the filament with the wall over the free nodes,
@@ -492,7 +516,7 @@ impl Model for RodScene {
         // Only the tip distance, every step: the full corner metrics sample
         // the flow along the whole thread and are computed per frame.
         if let (Surround::Channel(c), Some(tip)) = (self.surround, self.pipe.world.rod.x.last()) {
-            let d = Self::tip_to_corner(&c, *tip);
+            let d = self.tip_to_corner(&c, *tip);
             self.min_corner_distance = self.min_corner_distance.min(d);
             if self.corner.is_none() && d <= CORNER_REACH * c.width {
                 self.corner = Some(self.pipe.world.rod.time);
@@ -551,7 +575,7 @@ impl Model for RodScene {
                     [90, 160, 255, 160],
                 ));
             }
-            let oc = c.outer_corner();
+            let oc = self.target_corner.unwrap_or_else(|| c.outer_corner());
             items.push(Item::Points {
                 path: "walls/opposite_corner".into(),
                 points: vec![[oc.x as f32, oc.y as f32, oc.z as f32]],
@@ -622,8 +646,9 @@ impl Model for RodScene {
             m.insert("final_angle_deg".into(), json!(c.angle_deg));
             m.insert("mean_angle_to_flow_deg".into(), json!(c.angle_to_flow_deg));
             m.insert("min_distance_to_corner".into(), json!(self.min_corner_distance));
-            if let Some(eta) = self.eta {
+            if let Some((eta, eff)) = self.eta {
                 m.insert("eta".into(), json!(eta));
+                m.insert("eta_effective".into(), json!(eff));
             }
         }
         if let (Some(h), Surround::Tube { radius, length }) = (self.helix(), &self.surround) {

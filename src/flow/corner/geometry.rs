@@ -112,6 +112,16 @@ impl CornerChannel {
         DVec3::new(self.inlet_length + self.width, 0.0, 0.5 * self.depth)
     }
 
+    /// The corner of the bend opposite `attachment`, on the mid-plane: the
+    /// outer corner for a thread attached nearer the inner corner, the inner
+    /// corner for one attached nearer the outer corner (seed §2.3: threads
+    /// issued past one corner cross the stream to "the opposite corner").
+    pub fn opposite_corner(&self, attachment: DVec3) -> DVec3 {
+        let (ic, oc) = (self.inner_corner(), self.outer_corner());
+        let planar = |c: DVec3| (attachment.x - c.x).hypot(attachment.y - c.y);
+        if planar(ic) <= planar(oc) { oc } else { ic }
+    }
+
     /// The point on the outlet arm's inner wall x = L_in, a distance
     /// `distance` downstream of the inner corner, on the mid-plane:
     /// `(L_in, W + distance, H/2)` (the thread's attachment point, issue 5).
@@ -155,6 +165,8 @@ mod tests {
         }
         assert!(n_in > 1000);
         assert!(c.inside(c.inner_corner()) && c.inside(c.outer_corner()));
+        assert_eq!(c.opposite_corner(c.inner_wall_point(0.5)), c.outer_corner());
+        assert_eq!(c.opposite_corner(c.outer_corner() + DVec3::new(0.0, 0.5, 0.0)), c.inner_corner());
         assert!(!c.inside(c.inner_corner() + DVec3::new(-0.01, 0.01, 0.0)));
         assert!(c.inside(c.inner_wall_point(0.1)) && !c.inside(c.inner_wall_point(0.1) - DVec3::X * 0.01));
         assert!(c.inside(c.inlet_center()) && c.inside(c.outlet_center()));

@@ -25,7 +25,7 @@ SHOTS=(
   "wrinkles_uniform|wrinkles_uniform|1000|250|"
   "wrinkles_corona|wrinkles_corona|1500|500|"
   "wrinkles_growth|wrinkles_growth|4000|1000|"
-  "corner_flow|corner_flow|40000|5000|"
+  "corner_flow|corner_flow|11000|1000|"
 )
 
 for shot in "${SHOTS[@]}"; do

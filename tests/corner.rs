@@ -1,7 +1,9 @@
 //! The corner-flow scene (paper §2.3, Figs. 6–7): a thread attached just
-//! past the inner corner, moved by Cox's drag in the embedded Stokes flow.
-//! Uses the bundled `corner_flow` preset (Fig. 7 parameters; channel width
-//! 10, thread length 10 at 120° from the outlet axis).
+//! past the outer corner, moved by Cox's drag in the embedded Stokes flow,
+//! and the regimes the paper reports in η. Uses the bundled `corner_flow`
+//! preset (Fig. 7 parameters with the calibration eta_scale = 1/2000;
+//! channel width 10, thread 13.5 long at −70° from the outlet axis; the
+//! opposite corner, the inner one, is 13.8 away at −46.5°).
 
 use biofilm::preset;
 use biofilm::scenes::{BuildMode, rod::RodScene};
@@ -12,6 +14,7 @@ fn run(sets: &[&str], steps: usize) -> RodScene {
     let s = preset::load("corner_flow", &sets).expect("corner_flow preset");
     let mut m = RodScene::build(&s, BuildMode::Run).expect("building the scene");
     let c = s.preset.channel.expect("a channel");
+    let l0 = m.pipe.world.rod.arc_length();
     for k in 0..steps {
         m.step().unwrap_or_else(|e| panic!("step {k}: {e}"));
         let w = &m.pipe.world;
@@ -24,18 +27,77 @@ fn run(sets: &[&str], steps: usize) -> RodScene {
             }
         }
     }
+    // Inextensible: the arc length is kept.
+    let l = m.pipe.world.rod.arc_length();
+    assert!((l - l0).abs() < 1e-6 * l0, "arc length {l} against {l0} at the start");
     m
 }
 
+/// θ = −30° from the outlet axis: shallower than the line from the
+/// attachment to the inner corner (−46.5°).
+const SHALLOW: &str = "rod.initial.direction=[-0.5,0.866025,0.0]";
+
+/// Reach radius of the scene: a tenth of the channel width.
+const REACH: f64 = 1.0;
+
 #[test]
-fn at_eta_30000_the_thread_settles_parallel_to_the_streamlines() {
+fn at_eta_3000_a_long_steep_thread_crosses_the_stream_to_the_opposite_corner() {
+    let m = run(&[], 15_000);
+    let t = m.time_to_corner().expect("the thread must reach the inner corner");
+    // The free end starts 6.4 from the corner (θ = −70°, L = 13.5) and gets
+    // there in about ten time units, before the stream turns it.
+    assert!(t > 5.0 && t < 15.0, "time to corner {t}");
+    assert!(m.min_corner_distance() < 0.8 * REACH, "closest approach {}", m.min_corner_distance());
+}
+
+#[test]
+fn a_thread_too_short_or_too_shallow_does_not_reach_it() {
+    for sets in [&["rod.length=10.0"][..], &[SHALLOW][..]] {
+        let m = run(sets, 15_000);
+        assert!(m.time_to_corner().is_none(), "{sets:?}: reached at {:?}", m.time_to_corner());
+        // Not a near miss: both stay over three reach radii away.
+        assert!(m.min_corner_distance() > 3.0 * REACH, "{sets:?}: closest approach {}", m.min_corner_distance());
+    }
+}
+
+#[test]
+fn at_eta_10000_and_30000_the_stream_drags_the_same_thread_past_the_corner() {
+    let m = run(&["flow.eta=10000"], 15_000);
+    assert!(m.time_to_corner().is_none(), "η = 10000: reached at {:?}", m.time_to_corner());
+    assert!(m.min_corner_distance() > 1.1 * REACH, "η = 10000: closest approach {}", m.min_corner_distance());
     let m = run(&["flow.eta=30000"], 40_000);
+    assert!(m.time_to_corner().is_none(), "η = 30000: reached at {:?}", m.time_to_corner());
+    assert!(m.min_corner_distance() > 2.0 * REACH, "η = 30000: closest approach {}", m.min_corner_distance());
     let c = m.corner().unwrap();
     assert!(c.angle_to_flow_deg < 10.0, "mean angle to the local flow {} deg", c.angle_to_flow_deg);
     assert!(c.angle_deg.abs() < 15.0, "end-to-end vector {} deg from the outlet axis", c.angle_deg);
-    assert!(m.time_to_corner().is_none(), "the thread must not reach the opposite corner");
-    // Inextensible: the arc length is conserved.
-    assert!((m.pipe.world.rod.arc_length() - 10.0).abs() < 0.2, "{}", m.pipe.world.rod.arc_length());
+}
+
+#[test]
+fn started_at_rest_the_thread_needs_a_much_lower_eta_to_cross() {
+    // Seed §2.3: with zero initial velocity "very low values of η would be
+    // required to cross the streamlines".
+    let rest = "flow.initial_velocity=\"zero\"";
+    let m = run(&[rest], 40_000);
+    assert!(m.time_to_corner().is_none(), "η = 3000 from rest: reached at {:?}", m.time_to_corner());
+    let m = run(&[rest, "flow.eta=200"], 100_000);
+    assert!(m.time_to_corner().is_some(), "η = 200 from rest: closest approach {}", m.min_corner_distance());
+}
+
+#[test]
+fn eta_scale_multiplies_eta_in_the_drag() {
+    let scene = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        preset::load("corner_flow", &sets).expect("corner_flow preset")
+    };
+    let g = |sets: &[&str]| biofilm::scenes::rod::drag_groups(&scene(sets)).expect("drag groups").gamma_perp;
+    let (base, doubled, unscaled) = (g(&[]), g(&["flow.eta_scale=1e-3"]), g(&["flow.eta_scale=1.0"]));
+    assert!(
+        (doubled / base - 2.0).abs() < 1e-12 && (unscaled / base - 2000.0).abs() < 1e-9,
+        "{base} {doubled} {unscaled}"
+    );
+    let e = preset::load("corner_flow", &["flow.eta_scale=0.0".to_string()]).expect_err("eta_scale = 0 is refused");
+    assert!(e.to_string().contains("eta_scale"), "{e}");
 }
 
 #[test]
@@ -44,7 +106,7 @@ fn the_thread_starts_with_the_fluid_velocity_or_at_rest() {
     let m = RodScene::build(&s, BuildMode::Run).unwrap();
     let v: f64 = m.pipe.world.rod.v.iter().map(|v| v.length()).fold(0.0, f64::max);
     // The flow is normalised to speed 1 at the centre of the developed inlet
-    // arm; it is faster round the inner corner, where the thread starts.
+    // arm; the thread spans the corner square, where it is of that order.
     assert!(v > 0.5 && v < 1.5, "fluid velocity at the nodes: {v}");
     let s = preset::load("corner_flow", &["flow.initial_velocity=\"zero\"".to_string()]).unwrap();
     let m = RodScene::build(&s, BuildMode::Run).unwrap();
@@ -53,8 +115,8 @@ fn the_thread_starts_with_the_fluid_velocity_or_at_rest() {
 
 #[test]
 fn an_initial_thread_outside_the_channel_is_a_clear_input_error() {
-    let s = preset::load("corner_flow", &["rod.length=14.0".to_string()]).unwrap();
-    let e = RodScene::build(&s, BuildMode::Run).err().expect("a thread through the outer wall must be refused");
+    let s = preset::load("corner_flow", &["rod.length=45.0".to_string()]).unwrap();
+    let e = RodScene::build(&s, BuildMode::Run).err().expect("a thread through the inlet must be refused");
     assert!(e.to_string().contains("rod.initial") && e.to_string().contains("outside"), "{e}");
 }
 

@@ -7,26 +7,33 @@
 //! # Push
 //! The interface is the set of *supported* empty tiles (on the agar, or
 //! above an occupied tile): the colony never overhangs, so these are the
-//! empty tiles a cell can move into. Paths run through occupied tiles
-//! (6-connected, any state). The newborn displaces the cells along a
-//! shortest such path from its mother to the interface: the chain is shifted
-//! one tile towards the free tile, and the newborn takes the tile next to
-//! its mother. Every shift of a tile from `p` to a neighbour adds the unit
-//! step to the raw growth vector `w` at `p` ("adding ±1 cumulatively for
-//! each tile shifted"). A division whose shortest path is longer than
-//! `max_push` is blocked.
+//! empty tiles a cell can move into. Paths run through occupied tiles (any
+//! state) by lattice moves ([`PushPaths`]): the six face moves, and by
+//! default also the four in-plane diagonals, with chamfer lengths [`UNIT`]
+//! and [`DIAGONAL`] (1 and 7/5 tile lengths), so that the "shortest
+//! distance to the interface" is close to Euclidean in the plane (within
+//! −1.0/+7.7%) instead of the L1 distance of face moves, which grows a disc
+//! colony into a diamond. The newborn displaces the cells along a shortest
+//! such path from its mother to the interface: the chain is shifted one
+//! tile towards the free tile, and the newborn takes the tile next to its
+//! mother. Every shift of a tile from `p` to a neighbour adds the lattice
+//! step (±1 per coordinate) to the raw growth vector `w` at `p` ("adding ±1
+//! cumulatively for each tile shifted"). A division whose shortest path is
+//! longer than `max_push` tile lengths is blocked.
 //!
 //! ## Distance field
-//! Instead of a breadth-first search per division (which floods the whole
-//! capped interior once columns reach `nz`, O(R²·nz) per division), the
-//! automaton keeps the exact distance `d(b)` of every occupied tile to the
-//! interface: `d = 0` on supported empty tiles, `d(b) = 1 + min d` over the
-//! occupied or interface neighbours, ∞ for other empty tiles (not part of the
-//! graph). It is built once per division stage by a multi-source BFS (O(tiles)).
-//! A push from a mother at distance `L` walks down the gradient: from a tile
-//! at distance `d` to a neighbour at `d − 1`, chosen uniformly among those
-//! (ties broken randomly, drawn only when there is a choice), reaching the
-//! interface in exactly `L` steps: a shortest path by construction.
+//! Instead of a search per division (which floods the whole capped interior
+//! once columns reach `nz`, O(R²·nz) per division), the automaton keeps the
+//! exact distance `d(b)` of every occupied tile to the interface: `d = 0` on
+//! supported empty tiles, `d(b) = min (d(z) + |move|)` over the occupied or
+//! interface neighbours `z`, ∞ for other empty tiles (not part of the
+//! graph). It is built once per division stage by a multi-source Dijkstra on
+//! a bucket queue (small integer lengths: O(tiles); [`super::bucket_queue`]).
+//! A push from a mother at distance `L` walks down the field: from a tile at
+//! distance `d` to a neighbour `z` with `d(z) + |move| = d`, chosen uniformly
+//! among those (ties broken randomly, drawn only when there is a choice),
+//! reaching the interface with length exactly `L`: a shortest path by
+//! construction.
 //!
 //! The field stays exact because a push changes the graph in two known
 //! places only: the free tile `t` it ends on becomes occupied (it stops
@@ -35,20 +42,20 @@
 //! otherwise unchanged, and deaths or reabsorption never change it. After
 //! each push:
 //! 1. *Increase* (`t` is no longer a source): the tiles whose every shortest
-//!    path runs through `t` are found level by level from `t` (a tile at
-//!    distance `d` is affected when none of its neighbours at `d − 1` is left
-//!    unaffected; BFS order makes the test final when it is made). The other
-//!    tiles keep an unaffected chain to a source, so their distance cannot
-//!    change. The affected tiles are re-solved by a Dijkstra with unit
-//!    weights seeded from their unaffected neighbours (sorted seeds merged
-//!    with a FIFO).
-//! 2. *Decrease* (the tile above `t` becomes a source): a BFS from it lowers
-//!    every distance it improves, and stops where it does not.
+//!    path runs through `t` are found from `t` in order of distance (a tile
+//!    is affected when none of its parents, the neighbours `z` with
+//!    `d(z) + |move| = d`, is left unaffected; parents are nearer, so the
+//!    test is final when the tile is popped). The other tiles keep an
+//!    unaffected chain to a source, so their distance cannot change. The
+//!    affected tiles are re-solved by a Dijkstra seeded from their
+//!    unaffected neighbours.
+//! 2. *Decrease* (the tile above `t` becomes a source): a Dijkstra from it
+//!    lowers every distance it improves, and stops where it does not.
 //!
 //! Both repairs touch only the tiles whose distance changes (and their
 //! neighbours), so a push costs O(its path + the changed region) instead of
 //! O(area flooded). Tests compare the field with a rebuild and the path
-//! lengths with the plain per-division BFS after many pushes in a row.
+//! lengths with a plain per-division Dijkstra after many pushes in a row.
 //!
 //! The field belongs to the colony it was built for; [`Automaton::push`]
 //! rebuilds it when the tile or cell count does not match (other changes to
@@ -67,10 +74,14 @@
 //! Not modelled: cell differentiation, matrix production, dynamic energy
 //! budgets, mechanical resistance beyond path length.
 
+use super::bucket_queue::BucketQueue;
 use super::colony::{CellState, Colony};
+use super::params::PushPaths;
 use rand::Rng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -87,6 +98,9 @@ pub struct StepCounts {
     pub necrotized: usize,
     /// Tiles shifted in all pushes (including the newborn's placement).
     pub shifts: usize,
+    /// Total length of all push paths, in chamfer units ([`UNIT`] per tile
+    /// length).
+    pub path_length: u64,
 }
 
 /// A concentration field on the diffusion grid, read at biofilm tiles.
@@ -117,18 +131,74 @@ pub struct Rules {
     pub a_w: f64,
     /// Live neighbours needed for reabsorption.
     pub m: usize,
-    /// Longest push searched.
+    /// Longest push searched (tile lengths).
     pub max_push: usize,
+    /// Lattice moves of the push.
+    pub paths: PushPaths,
 }
 
 /// Distance of a tile outside the graph (unsupported empty) or not
 /// connected to the interface.
 pub const FAR: u32 = u32::MAX;
 
+/// Chamfer length of one tile step along an axis; an in-plane diagonal step
+/// is [`DIAGONAL`]. Distances in the field are in these units.
+pub const UNIT: u32 = 5;
+
+/// Chamfer length of an in-plane diagonal step (√2 ≈ 7/5).
+pub const DIAGONAL: u32 = 7;
+
+/// A lattice move `(di, dj, dk, length)`.
+type Move = (i32, i32, i32, u32);
+
+const FACE_MOVES: [Move; 6] =
+    [(1, 0, 0, UNIT), (-1, 0, 0, UNIT), (0, 1, 0, UNIT), (0, -1, 0, UNIT), (0, 0, 1, UNIT), (0, 0, -1, UNIT)];
+
+const ISOTROPIC_MOVES: [Move; 10] = [
+    (1, 0, 0, UNIT),
+    (-1, 0, 0, UNIT),
+    (0, 1, 0, UNIT),
+    (0, -1, 0, UNIT),
+    (0, 0, 1, UNIT),
+    (0, 0, -1, UNIT),
+    (1, 1, 0, DIAGONAL),
+    (1, -1, 0, DIAGONAL),
+    (-1, 1, 0, DIAGONAL),
+    (-1, -1, 0, DIAGONAL),
+];
+
+/// The moves of `paths`.
+pub fn moves(paths: PushPaths) -> &'static [Move] {
+    match paths {
+        PushPaths::Isotropic => &ISOTROPIC_MOVES,
+        PushPaths::Faces => &FACE_MOVES,
+    }
+}
+
+/// Neighbours of tile `b` inside the grid by `moves`, with the move lengths.
+#[inline]
+fn neighbours(c: &Colony, b: usize, moves: &[Move]) -> ([(u32, u32); 10], usize) {
+    let (i, j, k) = c.coords(b);
+    let (sx, sy) = (c.nz as i64, (c.nx * c.nz) as i64);
+    let mut out = [(0u32, 0u32); 10];
+    let mut n = 0;
+    for &(di, dj, dk, w) in moves {
+        let (ni, nj, nk) = (i as i64 + di as i64, j as i64 + dj as i64, k as i64 + dk as i64);
+        if ni < 0 || nj < 0 || nk < 0 || ni >= c.nx as i64 || nj >= c.ny as i64 || nk >= c.nz as i64 {
+            continue;
+        }
+        out[n] = ((b as i64 + di as i64 * sx + dj as i64 * sy + dk as i64) as u32, w);
+        n += 1;
+    }
+    (out, n)
+}
+
 /// Scratch for the rules (no allocation per division).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Automaton {
-    /// Distance to the interface per tile (module docs).
+    /// Lattice moves of the pushes.
+    moves: &'static [Move],
+    /// Distance to the interface per tile, in chamfer units (module docs).
     dist: Vec<u32>,
     /// `(tiles, cells)` of the colony `dist` was built for.
     built_for: Option<(usize, usize)>,
@@ -136,36 +206,11 @@ pub struct Automaton {
     mark: Vec<u32>,
     generation: u32,
     affected: Vec<u32>,
-    seeds: Vec<(u32, u32)>,
-    fifo: Vec<(u32, u32)>,
+    queue: BucketQueue,
+    heap: BinaryHeap<Reverse<(u32, u32)>>,
     path: Vec<u32>,
     order: Vec<u32>,
     list: Vec<u32>,
-}
-
-const DIRS: [(i32, i32, i32); 6] = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)];
-
-/// Face neighbours of tile `b` inside the grid, in [`DIRS`] order.
-#[inline]
-fn neighbours(c: &Colony, b: usize) -> ([u32; 6], usize) {
-    let (i, j, k) = c.coords(b);
-    let sx = c.nz;
-    let sy = c.nx * c.nz;
-    let mut out = [0u32; 6];
-    let mut n = 0;
-    let mut add = |ok: bool, nb: usize| {
-        if ok {
-            out[n] = nb as u32;
-            n += 1;
-        }
-    };
-    add(i + 1 < c.nx, b + sx);
-    add(i > 0, b.wrapping_sub(sx));
-    add(j + 1 < c.ny, b + sy);
-    add(j > 0, b.wrapping_sub(sy));
-    add(k + 1 < c.nz, b + 1);
-    add(k > 0, b.wrapping_sub(1));
-    (out, n)
 }
 
 /// True when `b` is empty and on the agar or above an occupied tile.
@@ -175,10 +220,22 @@ fn supported_empty(c: &Colony, b: usize) -> bool {
 }
 
 impl Automaton {
-    /// Scratch sized for `colony`.
-    pub fn new(colony: &Colony) -> Self {
+    /// Scratch sized for `colony`, pushing along `paths`.
+    pub fn new(colony: &Colony, paths: PushPaths) -> Self {
         let n = colony.state.len();
-        Self { dist: vec![FAR; n], mark: vec![0; n], ..Self::default() }
+        Self {
+            moves: moves(paths),
+            dist: vec![FAR; n],
+            built_for: None,
+            mark: vec![0; n],
+            generation: 0,
+            affected: Vec::new(),
+            queue: BucketQueue::default(),
+            heap: BinaryHeap::new(),
+            path: Vec::new(),
+            order: Vec::new(),
+            list: Vec::new(),
+        }
     }
 
     /// Reabsorption: each dead cell with ≥ `m` live face neighbours becomes a
@@ -263,15 +320,15 @@ impl Automaton {
         }
     }
 
-    /// Distance of every tile to the interface (module docs; [`FAR`] for
-    /// tiles outside the graph or cut off from the interface), as kept for
-    /// the colony last pushed or rebuilt.
+    /// Distance of every tile to the interface in chamfer units ([`UNIT`]
+    /// per tile length; [`FAR`] for tiles outside the graph or cut off from
+    /// the interface), as kept for the colony last pushed or rebuilt.
     pub fn interface_distance(&self) -> &[u32] {
         &self.dist
     }
 
-    /// Rebuilds the distance field of `c` by a multi-source BFS from all
-    /// supported empty tiles through occupied tiles (O(tiles)).
+    /// Rebuilds the distance field of `c` by a multi-source Dijkstra (bucket
+    /// queue, O(tiles)) from all supported empty tiles through occupied tiles.
     pub fn rebuild_field(&mut self, c: &Colony) {
         let n = c.state.len();
         self.dist.clear();
@@ -281,33 +338,30 @@ impl Automaton {
             self.mark.resize(n, 0);
             self.generation = 0;
         }
-        self.fifo.clear();
+        self.queue.clear();
         for b in 0..n {
             if supported_empty(c, b) {
                 self.dist[b] = 0;
-                self.fifo.push((b as u32, 0));
+                self.queue.push(0, b as u32);
             }
         }
-        // All sources enter at distance 0, so the FIFO pops in distance order.
-        self.relax_from_fifo(c, 0);
+        self.relax_queue(c);
         self.built_for = Some((n, c.pos.len()));
     }
 
-    /// BFS through occupied tiles from the FIFO entries at `head..`, lowering
-    /// distances that improve (entries are `(tile, distance when queued)`).
-    fn relax_from_fifo(&mut self, c: &Colony, mut head: usize) {
-        while head < self.fifo.len() {
-            let (b, d) = self.fifo[head];
-            head += 1;
+    /// Dijkstra through occupied tiles from the queued entries, lowering
+    /// distances that improve (entries are `(distance when queued, tile)`).
+    fn relax_queue(&mut self, c: &Colony) {
+        while let Some((d, b)) = self.queue.pop() {
             if self.dist[b as usize] != d {
                 continue; // lowered again after it was queued
             }
-            let (nb, m) = neighbours(c, b as usize);
-            for &y in &nb[..m] {
+            let (nb, m) = neighbours(c, b as usize, self.moves);
+            for &(y, w) in &nb[..m] {
                 let y = y as usize;
-                if c.state[y].occupied() && self.dist[y] > d + 1 {
-                    self.dist[y] = d + 1;
-                    self.fifo.push((y as u32, d + 1));
+                if c.state[y].occupied() && self.dist[y] > d + w {
+                    self.dist[y] = d + w;
+                    self.queue.push(d + w, y as u32);
                 }
             }
         }
@@ -315,7 +369,7 @@ impl Automaton {
 
     /// Places a newborn next to the cell at `b0` by shifting a shortest
     /// chain to the interface (module docs). False when the shortest is
-    /// longer than `max_push` (or there is none).
+    /// longer than `max_push` tile lengths (or there is none).
     pub fn push(
         &mut self,
         c: &mut Colony,
@@ -327,31 +381,33 @@ impl Automaton {
         if self.built_for != Some((c.state.len(), c.pos.len())) {
             self.rebuild_field(c);
         }
-        let l = self.dist[b0];
-        if l == FAR || l as usize > max_push {
+        let l0 = self.dist[b0];
+        if l0 == FAR || l0 as u64 > max_push as u64 * UNIT as u64 {
             return false;
         }
-        // Walk down the gradient: p_0 = mother, …, p_L = the free tile.
+        // Walk down the field: p_0 = mother, …, p_L = the free tile, each
+        // step to a neighbour whose distance plus the move's length is ours.
         self.path.clear();
         self.path.push(b0 as u32);
-        let mut b = b0;
-        for d in (0..l).rev() {
-            let (nb, m) = neighbours(c, b);
-            let mut cand = [0u32; 6];
+        let (mut b, mut d) = (b0, l0);
+        while d > 0 {
+            let (nb, m) = neighbours(c, b, self.moves);
+            let mut cand = [(0u32, 0u32); 10];
             let mut nc = 0;
-            for &y in &nb[..m] {
-                // d ≥ 1 only on occupied tiles, d = 0 only on the interface.
-                if self.dist[y as usize] == d {
-                    cand[nc] = y;
+            for &(y, w) in &nb[..m] {
+                // Finite distances only on occupied tiles and the interface (0).
+                let dy = self.dist[y as usize];
+                if dy != FAR && dy + w == d {
+                    cand[nc] = (y, dy);
                     nc += 1;
                 }
             }
             debug_assert!(nc > 0, "distance field out of date at tile {b}");
             let pick = if nc > 1 { rng.random_range(0..nc as u32) as usize } else { 0 };
-            b = cand[pick] as usize;
+            (b, d) = (cand[pick].0 as usize, cand[pick].1);
             self.path.push(b as u32);
         }
-        let l = l as usize;
+        let l = self.path.len() - 1;
         let target = self.path[l] as usize;
         for m in (2..=l).rev() {
             let (from, to) = (self.path[m - 1] as usize, self.path[m] as usize);
@@ -381,14 +437,12 @@ impl Automaton {
         }
         for m in 0..l {
             let (from, to) = (self.path[m] as usize, self.path[m + 1] as usize);
-            let (fi, fj, fk) = c.coords(from);
-            let (ti, tj, tk) = c.coords(to);
+            let s = step(c, from, to);
             let w = &mut c.w[from];
-            w[0] += ti as i32 - fi as i32;
-            w[1] += tj as i32 - fj as i32;
-            w[2] += tk as i32 - fk as i32;
+            w.iter_mut().zip(s).for_each(|(w, d)| *w += d);
         }
         counts.shifts += l;
+        counts.path_length += u64::from(l0);
         self.repair_after_fill(c, target);
         self.built_for = Some((c.state.len(), c.pos.len()));
         true
@@ -403,27 +457,35 @@ impl Automaton {
             self.generation = 1;
         }
         let g = self.generation;
-        // 1. Affected set, in order of old distance (t had 0).
+        // 1. Affected set, decided in order of old distance (t had 0): a tile
+        //    is affected when none of its parents (neighbours z with
+        //    d(z) + w = d) is unaffected. Parents are nearer, so they are all
+        //    decided when a tile is popped.
         self.affected.clear();
-        self.affected.push(t as u32);
-        self.mark[t] = g;
-        let mut head = 0;
-        while head < self.affected.len() {
-            let x = self.affected[head] as usize;
-            head += 1;
-            let dx = self.dist[x];
-            let (nb, m) = neighbours(c, x);
-            for &y in &nb[..m] {
-                let y = y as usize;
-                if self.mark[y] == g || !c.state[y].occupied() || self.dist[y] != dx + 1 {
+        self.queue.clear();
+        self.queue.push(0, t as u32);
+        while let Some((dy, y)) = self.queue.pop() {
+            let y = y as usize;
+            if self.mark[y] == g {
+                continue;
+            }
+            let (nb, m) = neighbours(c, y, self.moves);
+            if y != t {
+                let dist = &self.dist;
+                let supported = nb[..m].iter().any(|&(z, w)| {
+                    let dz = dist[z as usize];
+                    self.mark[z as usize] != g && dz != FAR && dz + w == dy
+                });
+                if supported {
                     continue;
                 }
-                // Every affected tile at distance dx is already marked (BFS order).
-                let (ny, my) = neighbours(c, y);
-                let supported = ny[..my].iter().any(|&z| self.mark[z as usize] != g && self.dist[z as usize] == dx);
-                if !supported {
-                    self.mark[y] = g;
-                    self.affected.push(y as u32);
+            }
+            self.mark[y] = g;
+            self.affected.push(y as u32);
+            for &(z, w) in &nb[..m] {
+                let z = z as usize;
+                if self.mark[z] != g && c.state[z].occupied() && self.dist[z] == dy + w {
+                    self.queue.push(dy + w, z as u32);
                 }
             }
         }
@@ -431,47 +493,30 @@ impl Automaton {
         for &a in &self.affected {
             self.dist[a as usize] = FAR;
         }
-        self.seeds.clear();
+        self.heap.clear();
         for &a in &self.affected {
-            let (nb, m) = neighbours(c, a as usize);
-            let best = nb[..m].iter().map(|&z| self.dist[z as usize]).min().unwrap_or(FAR);
+            let (nb, m) = neighbours(c, a as usize, self.moves);
+            let best = nb[..m]
+                .iter()
+                .filter(|&&(z, _)| self.dist[z as usize] != FAR)
+                .map(|&(z, w)| self.dist[z as usize] + w)
+                .min()
+                .unwrap_or(FAR);
             if best != FAR {
-                self.seeds.push((best + 1, a));
+                self.dist[a as usize] = best;
+                self.heap.push(Reverse((best, a)));
             }
         }
-        self.seeds.sort_unstable();
-        self.fifo.clear();
-        let (mut si, mut fh) = (0, 0);
-        loop {
-            // Pop the smaller of the next seed and the FIFO head (both sorted).
-            let from_seed = match (self.seeds.get(si), self.fifo.get(fh)) {
-                (None, None) => break,
-                (Some(_), None) => true,
-                (None, Some(_)) => false,
-                (Some(s), Some(f)) => s.0 <= f.1,
-            };
-            let (d, a) = if from_seed {
-                let (d, a) = self.seeds[si];
-                si += 1;
-                if self.dist[a as usize] <= d {
-                    continue;
-                }
-                self.dist[a as usize] = d;
-                (d, a as usize)
-            } else {
-                let (a, d) = self.fifo[fh];
-                fh += 1;
-                if self.dist[a as usize] != d {
-                    continue;
-                }
-                (d, a as usize)
-            };
-            let (nb, m) = neighbours(c, a);
-            for &y in &nb[..m] {
+        while let Some(Reverse((d, a))) = self.heap.pop() {
+            if self.dist[a as usize] != d {
+                continue;
+            }
+            let (nb, m) = neighbours(c, a as usize, self.moves);
+            for &(y, w) in &nb[..m] {
                 let y = y as usize;
-                if self.mark[y] == g && self.dist[y] > d + 1 {
-                    self.dist[y] = d + 1;
-                    self.fifo.push((y as u32, d + 1));
+                if self.mark[y] == g && self.dist[y] > d + w {
+                    self.dist[y] = d + w;
+                    self.heap.push(Reverse((d + w, y as u32)));
                 }
             }
         }
@@ -480,12 +525,14 @@ impl Automaton {
             let u = t + 1;
             debug_assert!(supported_empty(c, u));
             self.dist[u] = 0;
-            self.fifo.clear();
-            self.fifo.push((u as u32, 0));
-            self.relax_from_fifo(c, 0);
+            self.queue.clear();
+            self.queue.push(0, u as u32);
+            self.relax_queue(c);
         }
     }
 }
+
+const DIRS: [(i32, i32, i32); 6] = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)];
 
 /// Live cells among the six face neighbours of biofilm tile `b`.
 pub fn live_neighbours(c: &Colony, b: usize) -> usize {

@@ -95,7 +95,7 @@ pub struct Start<'a> {
 pub fn member_strain(start: &Start, mut rng: ChaCha8Rng) -> GrowthFields {
     let mut c = start.colony.clone();
     c.reset_w();
-    let mut aut = Automaton::new(&c);
+    let mut aut = Automaton::new(&c, start.rules.paths);
     run_rules(&mut c, &mut aut, start.c_n, start.c_w, &start.rules, start.stages, &mut rng);
     let mut w = vec![[0.0; 3]; c.w.len()];
     match start.frame {

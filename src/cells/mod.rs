@@ -35,6 +35,7 @@
 
 pub mod automaton;
 pub mod bench;
+pub mod bucket_queue;
 pub mod colony;
 pub mod diffusion;
 pub mod ensemble;
@@ -51,7 +52,7 @@ pub use colony::{CellState, Colony};
 pub use diffusion::{Balance, Chemistry, SolveReport};
 pub use ensemble::{EnsembleStrain, RuleStages};
 pub use growth::GrowthFields;
-pub use params::{CellsParams, InoculumParams, InoculumShape, Mound};
+pub use params::{CellsParams, InoculumParams, InoculumShape, Mound, PushPaths};
 pub use scene::{CellsScene, Stage};
 
 use crate::check::Invalid;

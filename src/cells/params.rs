@@ -126,7 +126,8 @@ pub struct CellsParams {
     pub a_w: f64,
     /// Live face neighbours (of 6) a dead cell needs to be reabsorbed. Default 3.
     pub reabsorb_neighbours: usize,
-    /// Longest push chain searched (tiles); a division with no free tile
+    /// Longest push searched, in tile lengths along the path (a diagonal
+    /// move counts √2, measured as 7/5); a division with no free tile
     /// within it is blocked. Default 64.
     pub max_push: usize,
     /// Relative residual tolerance of the quasi-steady solves: RMS of the
@@ -154,6 +155,30 @@ pub struct CellsParams {
     /// cell has been shifted by, carried with it; a newborn starts from its
     /// mother's). Default `per_tile`. See [`GrowthVector`].
     pub growth_vector: GrowthVector,
+    /// Lattice moves of the push: `isotropic` (face and in-plane diagonal
+    /// moves, lengths 1 and √2) or `faces` (face moves only, L1 lengths).
+    /// Default `isotropic`. See [`PushPaths`].
+    pub push_paths: PushPaths,
+}
+
+/// Lattice moves of the push (`cells.push_paths`): which neighbours a
+/// shifted cell may move to, and how the path to the interface is measured
+/// ("the shortest distance to the biofilm–air interface", §3.2).
+///
+/// With face moves only the length is the L1 distance, which is √2 too long
+/// along the diagonals: divisions inside a disc push towards the nearest
+/// rim point along the axes and the colony grows into a diamond. Adding the
+/// in-plane diagonals with the chamfer weights 5 and 7 (lengths 1 and 1.4)
+/// measures in-plane distances within −1.0/+7.7% of Euclidean, and the
+/// colony stays round.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PushPaths {
+    /// Face and in-plane diagonal moves (10 neighbours), chamfer 5–7.
+    #[default]
+    Isotropic,
+    /// Face moves only (6 neighbours), unit lengths.
+    Faces,
 }
 
 /// Frame of the growth vector (`cells.growth_vector`).
@@ -205,6 +230,7 @@ impl Default for CellsParams {
             ensemble: 0,
             edge_gradient: super::growth::EdgeGradient::ZeroOutside,
             growth_vector: GrowthVector::PerTile,
+            push_paths: PushPaths::Isotropic,
         }
     }
 }

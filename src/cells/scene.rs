@@ -92,7 +92,7 @@ impl CellsScene {
         let p = params.clone();
         let colony = Colony::inoculate(p.nx, p.ny, p.nz, p.a, &p.inoculum);
         let chem = Chemistry::new(&p);
-        let automaton = Automaton::new(&colony);
+        let automaton = Automaton::new(&colony, p.push_paths);
         let mut stages = vec![Stage::Geometry, Stage::Nutrient];
         let dies = p.k_w > 0.0;
         if dies {
@@ -118,7 +118,8 @@ impl CellsScene {
             c_w_top: z.clone(),
             c_w_column: z,
         };
-        let rules = Rules { a_n: p.a_n, a_w: p.a_w, m: p.reabsorb_neighbours, max_push: p.max_push };
+        let rules =
+            Rules { a_n: p.a_n, a_w: p.a_w, m: p.reabsorb_neighbours, max_push: p.max_push, paths: p.push_paths };
         let n = colony.state.len();
         let mut s = Self {
             rng: ChaCha8Rng::seed_from_u64(seed),

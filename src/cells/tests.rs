@@ -1,12 +1,12 @@
 //! Tests of the cells module against analytic results and invariants.
 
-use super::automaton::{Automaton, StepCounts, TileField};
+use super::automaton::{Automaton, StepCounts, TileField, UNIT, moves};
 use super::colony::{CellState, Colony};
 use super::diffusion::{Monod, Stop, solve_linear, solve_monod};
 use super::ensemble::ensemble_strain;
 use super::growth::{EdgeGradient, GrowthFields, growth_tensor, normalise_w, residual_strain};
 use super::multigrid::Multigrid;
-use super::params::{CellsParams, InoculumShape};
+use super::params::{CellsParams, InoculumShape, PushPaths};
 use super::scene::CellsScene;
 use crate::field::Field2;
 use crate::math::log_log_slope;
@@ -241,7 +241,7 @@ fn push_goes_up_the_shortest_path_and_records_w() {
             }
         }
     }
-    let mut aut = Automaton::new(&c);
+    let mut aut = Automaton::new(&c, PushPaths::Isotropic);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let mut counts = StepCounts::default();
     let b0 = c.idx(2, 3, 0);
@@ -277,7 +277,7 @@ fn random_pushes_keep_one_cell_per_tile_and_w_sums_to_displacements() {
     }
     let mut c = Colony::inoculate(p.nx, p.ny, p.nz, p.a, &p.inoculum);
     let start: Vec<(usize, usize, usize)> = c.pos.iter().map(|&b| c.coords(b as usize)).collect();
-    let mut aut = Automaton::new(&c);
+    let mut aut = Automaton::new(&c, PushPaths::Isotropic);
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let mut counts = StepCounts::default();
     let mut disp = [0i64; 3];
@@ -295,7 +295,9 @@ fn random_pushes_keep_one_cell_per_tile_and_w_sums_to_displacements() {
             let (nb, (i0, j0, k0)) = (c.pos[n0] as usize, c.coords(b0));
             let (ni, nj, nk) = c.coords(nb);
             let step = [ni as i32 - i0 as i32, nj as i32 - j0 as i32, nk as i32 - k0 as i32];
-            assert_eq!(step.iter().map(|s| s.abs()).sum::<i32>(), 1, "push {t}: newborn next to its mother");
+            // A face or in-plane diagonal neighbour of its mother.
+            let (l1, dz) = (step.iter().map(|s| s.abs()).sum::<i32>(), step[2].abs());
+            assert!(step.iter().all(|s| s.abs() <= 1) && (l1 == 1 || (l1 == 2 && dz == 0)), "push {t}: {step:?}");
             let expect = [mother_w[0] + step[0], mother_w[1] + step[1], mother_w[2] + step[2]];
             assert_eq!(c.cell_w[n0], expect, "push {t}: newborn's growth vector");
             births += 1;
@@ -332,35 +334,86 @@ fn random_pushes_keep_one_cell_per_tile_and_w_sums_to_displacements() {
 }
 
 /// The per-division search the distance field replaced, kept as the
-/// reference: a breadth-first search from `b0` through occupied tiles to the
-/// nearest supported empty tile. Returns the shortest push length (tiles
-/// shifted), `None` when it exceeds `max_push`.
-fn reference_push_length(c: &Colony, b0: usize, max_push: usize) -> Option<usize> {
-    let mut seen = vec![false; c.state.len()];
-    let mut queue = std::collections::VecDeque::from([(b0, 0usize)]);
-    seen[b0] = true;
-    while let Some((b, d)) = queue.pop_front() {
-        if d >= max_push {
+/// reference: a Dijkstra from `b0` through occupied tiles (moves of
+/// `paths`) to the nearest supported empty tile. Returns the shortest push
+/// length in chamfer units, `None` when it exceeds `max_push` tile lengths.
+fn reference_push_length(c: &Colony, b0: usize, max_push: usize, paths: PushPaths) -> Option<u64> {
+    use std::cmp::Reverse;
+    let mut best = vec![u64::MAX; c.state.len()];
+    let mut heap = std::collections::BinaryHeap::from([Reverse((0u64, b0))]);
+    best[b0] = 0;
+    let limit = (max_push as u64) * u64::from(UNIT);
+    while let Some(Reverse((d, b))) = heap.pop() {
+        if d > best[b] {
             continue;
         }
+        if d > limit {
+            return None;
+        }
+        if b != b0 && !c.state[b].occupied() {
+            // Only supported empty tiles are queued: this is the interface.
+            return Some(d);
+        }
         let (i, j, k) = c.coords(b);
-        for (di, dj, dk) in [(1i64, 0i64, 0i64), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)] {
-            let (ni, nj, nk) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
+        for &(di, dj, dk, w) in moves(paths) {
+            let (ni, nj, nk) = (i as i64 + di as i64, j as i64 + dj as i64, k as i64 + dk as i64);
             if ni < 0 || nj < 0 || nk < 0 || ni >= c.nx as i64 || nj >= c.ny as i64 || nk >= c.nz as i64 {
                 continue;
             }
             let nb = c.idx(ni as usize, nj as usize, nk as usize);
-            if std::mem::replace(&mut seen[nb], true) {
-                continue;
-            }
-            if c.state[nb].occupied() {
-                queue.push_back((nb, d + 1));
-            } else if nk == 0 || c.state[nb - 1].occupied() {
-                return Some(d + 1);
+            let supported_empty = !c.state[nb].occupied() && (nk == 0 || c.state[nb - 1].occupied());
+            if (c.state[nb].occupied() || supported_empty) && d + u64::from(w) < best[nb] {
+                best[nb] = d + u64::from(w);
+                heap.push(Reverse((d + u64::from(w), nb)));
             }
         }
     }
     None
+}
+
+/// Footprint extent of a colony from the centre `(c, c)`, averaged over the
+/// four axis rays and over the four diagonal rays (tile lengths).
+fn axis_and_diagonal_extent(colony: &Colony, c: usize) -> (f64, f64) {
+    let ray = |di: i64, dj: i64| {
+        let mut r = 0;
+        while {
+            let (i, j) = (c as i64 + di * (r + 1), c as i64 + dj * (r + 1));
+            i >= 0
+                && j >= 0
+                && (i as usize) < colony.nx
+                && (j as usize) < colony.ny
+                && colony.column_height(i as usize, j as usize) > 0
+        } {
+            r += 1;
+        }
+        r as f64 * ((di * di + dj * dj) as f64).sqrt()
+    };
+    let axis = (ray(1, 0) + ray(-1, 0) + ray(0, 1) + ray(0, -1)) / 4.0;
+    let diagonal = (ray(1, 1) + ray(-1, 1) + ray(1, -1) + ray(-1, -1)) / 4.0;
+    (axis, diagonal)
+}
+
+#[test]
+fn isotropic_pushes_keep_a_disc_round_face_moves_grow_a_diamond() {
+    // Seed §3.2: newborns push "the shortest distance to the biofilm–air
+    // interface". With face moves that distance is L1 and the colony spreads
+    // fastest along the axes (a diamond: diagonal extent ≈ 1/√2 of the axis
+    // extent); with the in-plane diagonals it stays a disc.
+    let grow = |paths: PushPaths| {
+        let mut p =
+            CellsParams { nx: 64, ny: 64, nz: 6, nz_agar: 4, push_paths: paths, k_w: 0.0, ..CellsParams::default() };
+        p.inoculum.radius = 6.0;
+        p.inoculum.thickness = 2.0;
+        let mut s = CellsScene::new(&p, 11).expect("cells scene");
+        while axis_and_diagonal_extent(s.colony(), 32).0 < 22.0 {
+            s.step().expect("automaton step");
+        }
+        axis_and_diagonal_extent(s.colony(), 32)
+    };
+    let (axis, diagonal) = grow(PushPaths::Isotropic);
+    assert!((diagonal / axis - 1.0).abs() < 0.1, "isotropic: diagonal {diagonal:.1} against axis {axis:.1}");
+    let (axis, diagonal) = grow(PushPaths::Faces);
+    assert!(diagonal / axis < 0.85, "faces: diagonal {diagonal:.1} against axis {axis:.1}");
 }
 
 /// A colony of random column heights (0..=nz, a third of the columns
@@ -384,21 +437,22 @@ fn random_colony(nx: usize, ny: usize, nz: usize, rng: &mut ChaCha8Rng) -> Colon
 fn distance_field_pushes_are_shortest_and_field_stays_exact() {
     use rand::Rng;
     let mut rng = ChaCha8Rng::seed_from_u64(17);
-    let (mut pushes, mut blocked, mut longest) = (0usize, 0usize, 0usize);
-    for trial in 0..6 {
-        let (nx, ny, nz) = [(12, 10, 4), (16, 16, 6), (9, 14, 3), (20, 8, 5), (14, 14, 8), (10, 10, 1)][trial];
+    let (mut pushes, mut blocked, mut longest) = (0usize, 0usize, 0u64);
+    for trial in 0..12 {
+        let (nx, ny, nz) = [(12, 10, 4), (16, 16, 6), (9, 14, 3), (20, 8, 5), (14, 14, 8), (10, 10, 1)][trial % 6];
+        let paths = if trial < 6 { PushPaths::Isotropic } else { PushPaths::Faces };
         let mut c = random_colony(nx, ny, nz, &mut rng);
-        let mut aut = Automaton::new(&c);
-        let mut fresh = Automaton::new(&c);
+        let mut aut = Automaton::new(&c, paths);
+        let mut fresh = Automaton::new(&c, paths);
         let mut counts = StepCounts::default();
         for t in 0..300 {
             let b0 = c.pos[rng.random_range(0..c.pos.len())] as usize;
             let max_push = if t % 5 == 0 { 3 } else { 1000 };
-            let expect = reference_push_length(&c, b0, max_push);
-            let (shifts, cells) = (counts.shifts, c.pos.len());
+            let expect = reference_push_length(&c, b0, max_push, paths);
+            let (length, cells) = (counts.path_length, c.pos.len());
             let done = aut.push(&mut c, b0, max_push, &mut rng, &mut counts);
-            // The path the push took has the length of the BFS shortest path.
-            assert_eq!(done.then_some(counts.shifts - shifts), expect, "trial {trial} push {t}");
+            // The path the push took has the length of the Dijkstra shortest path.
+            assert_eq!(done.then_some(counts.path_length - length), expect, "trial {trial} ({paths:?}) push {t}");
             assert_eq!(c.pos.len(), cells + done as usize);
             if let Some(l) = expect {
                 pushes += 1;
@@ -417,7 +471,7 @@ fn distance_field_pushes_are_shortest_and_field_stays_exact() {
     }
     eprintln!("distance-field pushes: {pushes} checked, {blocked} blocked, longest {longest}");
     // The random colonies exercise long paths and blocking.
-    assert!(pushes > 1000 && blocked > 50 && longest > 8, "{pushes} {blocked} {longest}");
+    assert!(pushes > 2000 && blocked > 100 && longest > 8 * u64::from(UNIT), "{pushes} {blocked} {longest}");
 }
 
 #[test]
@@ -429,7 +483,7 @@ fn division_on_a_capped_colony_matches_the_reference_lengths() {
     p.inoculum.radius = 7.0;
     p.inoculum.thickness = 4.0;
     let mut c = Colony::inoculate(p.nx, p.ny, p.nz, p.a, &p.inoculum);
-    let mut aut = Automaton::new(&c);
+    let mut aut = Automaton::new(&c, PushPaths::Isotropic);
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut counts = StepCounts::default();
     aut.rebuild_field(&c);
@@ -437,14 +491,14 @@ fn division_on_a_capped_colony_matches_the_reference_lengths() {
     let mut total = 0;
     for (q, &id) in ids.iter().enumerate() {
         let b0 = c.pos[id as usize] as usize;
-        let expect = reference_push_length(&c, b0, 64);
-        let s0 = counts.shifts;
+        let expect = reference_push_length(&c, b0, 64, PushPaths::Isotropic);
+        let (s0, l0) = (counts.shifts, counts.path_length);
         let done = aut.push(&mut c, b0, 64, &mut rng, &mut counts);
-        assert_eq!(done.then_some(counts.shifts - s0), expect, "division {q}");
+        assert_eq!(done.then_some(counts.path_length - l0), expect, "division {q}");
         total += counts.shifts - s0;
     }
     c.check_invariants().unwrap();
-    let mut fresh = Automaton::new(&c);
+    let mut fresh = Automaton::new(&c, PushPaths::Isotropic);
     fresh.rebuild_field(&c);
     assert_eq!(aut.interface_distance(), fresh.interface_distance());
     eprintln!("capped disc: {} divisions, mean push {:.2}", ids.len(), total as f64 / ids.len() as f64);

@@ -25,6 +25,7 @@ SHOTS=(
   "wrinkles_uniform|wrinkles_uniform|1000|250|"
   "wrinkles_corona|wrinkles_corona|1500|500|"
   "wrinkles_growth|wrinkles_growth|4000|1000|"
+  "wrinkles_growth_large|wrinkles_growth_large|4400|1100|"
   "corner_flow|corner_flow|11000|1000|"
 )
 

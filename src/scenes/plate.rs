@@ -53,7 +53,8 @@ pub struct PlateModel {
     steps: u64,
     dx: f64,
     /// Symmetric colour range of each [`IN_PLANE`] image, fixed for the run
-    /// at the first frame where the field is non-zero (0 = not yet fixed).
+    /// at the first frame where the field is non-zero (0 = not yet fixed);
+    /// with the automaton, widened whenever a frame exceeds it.
     ranges: [f64; 6],
 }
 
@@ -78,6 +79,19 @@ fn symmetric_image(path: &str, field: &Field2, r: f64) -> Item {
 fn abs_max(f: &Field2, floor: f64) -> f64 {
     let (lo, hi) = f.min_max();
     lo.abs().max(hi.abs()).max(floor)
+}
+
+/// The `q`-quantile of `|f|`, at least `floor`: a colour range that a few
+/// tile-scale spikes (at the colony's rim) do not flatten the image under.
+/// Allocates one scratch copy: called per logged frame, not per step.
+fn abs_quantile(f: &Field2, q: f64, floor: f64) -> f64 {
+    let mut v: Vec<f64> = f.data.iter().map(|x| x.abs()).filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return floor;
+    }
+    let k = ((v.len() - 1) as f64 * q).round() as usize;
+    let (_, kth, _) = v.select_nth_unstable_by(k, f64::total_cmp);
+    kth.max(floor)
 }
 
 fn sim_error(e: PlateError) -> SimError {
@@ -203,9 +217,15 @@ impl Model for PlateModel {
         let fields = self.plate.fields();
         for (k, (name, path, _)) in IN_PLANE.iter().enumerate() {
             let Some((_, f)) = fields.iter().find(|(n, _)| n == name) else { continue };
-            if self.ranges[k] == 0.0 {
-                let m = abs_max(f, if k < 3 { strain_scale } else { stress_scale });
-                if m > 1e-12 && m.is_finite() {
+            // With the automaton, ε⁰ grows with the colony: a range fixed at
+            // the first frames would saturate, so it only ever widens, to
+            // the 99.5% quantile (the rim's tile-scale spikes would set the
+            // maximum and leave the rest of the image one colour).
+            let widen = self.cells.is_some();
+            if self.ranges[k] == 0.0 || widen {
+                let floor = if k < 3 { strain_scale } else { stress_scale };
+                let m = if widen { abs_quantile(f, 0.995, 0.0) } else { abs_max(f, floor) };
+                if m > self.ranges[k].max(1e-12) && m.is_finite() {
                     self.ranges[k] = m;
                 }
             }

@@ -348,4 +348,46 @@ mod tests {
             }
         }
     }
+
+    /// The coupled scene: ε⁰ grows with the colony, and the strain and
+    /// stress images stay readable: at every frame at most 0.5% of the
+    /// grid lies outside the colour range (ranges fixed at the first
+    /// frames left most of the colony saturated).
+    #[test]
+    fn coupled_in_plane_images_never_saturate_the_colony() {
+        let sets: Vec<String> = [
+            "plate.n=64",
+            "cells.nx=64",
+            "cells.ny=64",
+            "plate.layout={ kind = \"disc\", radius = 30.0, edge = 3.0 }",
+            "cells.inoculum.radius=8.0",
+            "coupling.plate_steps=20",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let scene = crate::preset::load("wrinkles_growth", &sets).unwrap();
+        let mut m = PlateModel::build(&scene).unwrap();
+        let mut widened = false;
+        let mut last = [0.0; 6];
+        for frame in 0..8 {
+            for _ in 0..40 {
+                m.step().unwrap();
+            }
+            let items = m.frame();
+            for (k, (_, path, _)) in IN_PLANE.iter().enumerate() {
+                let Some(Item::Image { field, range, .. }) =
+                    items.iter().find(|i| matches!(i, Item::Image { path: p, .. } if p == path))
+                else {
+                    panic!("no image {path}")
+                };
+                let out = field.data.iter().filter(|v| v.abs() > range[1]).count();
+                assert!(out as f64 <= 0.005 * field.data.len() as f64, "frame {frame} {path}: {out} saturated");
+                assert!(range[1] >= last[k], "{path}: the range narrowed");
+                widened |= frame > 0 && range[1] > last[k];
+                last[k] = range[1];
+            }
+        }
+        assert!(widened, "the colony's strain never outgrew the first ranges");
+    }
 }

@@ -48,7 +48,7 @@
 //!    test is final when the tile is popped). The other tiles keep an
 //!    unaffected chain to a source, so their distance cannot change. The
 //!    affected tiles are re-solved by a Dijkstra seeded from their
-//!    unaffected neighbours.
+//!    unaffected neighbours (the sorted seeds merged with the bucket queue).
 //! 2. *Decrease* (the tile above `t` becomes a source): a Dijkstra from it
 //!    lowers every distance it improves, and stops where it does not.
 //!
@@ -80,8 +80,6 @@ use super::params::PushPaths;
 use rand::Rng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -207,7 +205,7 @@ pub struct Automaton {
     generation: u32,
     affected: Vec<u32>,
     queue: BucketQueue,
-    heap: BinaryHeap<Reverse<(u32, u32)>>,
+    seeds: Vec<(u32, u32)>,
     path: Vec<u32>,
     order: Vec<u32>,
     list: Vec<u32>,
@@ -231,7 +229,7 @@ impl Automaton {
             generation: 0,
             affected: Vec::new(),
             queue: BucketQueue::default(),
-            heap: BinaryHeap::new(),
+            seeds: Vec::new(),
             path: Vec::new(),
             order: Vec::new(),
             list: Vec::new(),
@@ -493,7 +491,7 @@ impl Automaton {
         for &a in &self.affected {
             self.dist[a as usize] = FAR;
         }
-        self.heap.clear();
+        self.seeds.clear();
         for &a in &self.affected {
             let (nb, m) = neighbours(c, a as usize, self.moves);
             let best = nb[..m]
@@ -503,20 +501,43 @@ impl Automaton {
                 .min()
                 .unwrap_or(FAR);
             if best != FAR {
-                self.dist[a as usize] = best;
-                self.heap.push(Reverse((best, a)));
+                self.seeds.push((best, a));
             }
         }
-        while let Some(Reverse((d, a))) = self.heap.pop() {
-            if self.dist[a as usize] != d {
-                continue;
-            }
-            let (nb, m) = neighbours(c, a as usize, self.moves);
+        // Dijkstra over the affected tiles: the sorted seeds merged with the
+        // bucket queue, popping whichever key is smaller.
+        self.seeds.sort_unstable();
+        self.queue.clear();
+        let mut si = 0;
+        loop {
+            let take_seed = match (self.seeds.get(si), self.queue.peek_key()) {
+                (None, None) => break,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+                (Some(s), Some(q)) => s.0 <= q,
+            };
+            let (d, a) = if take_seed {
+                let (d, a) = self.seeds[si];
+                si += 1;
+                if self.dist[a as usize] <= d {
+                    continue;
+                }
+                self.dist[a as usize] = d;
+                self.queue.advance_to(d);
+                (d, a as usize)
+            } else {
+                let Some((d, a)) = self.queue.pop() else { break };
+                if self.dist[a as usize] != d {
+                    continue;
+                }
+                (d, a as usize)
+            };
+            let (nb, m) = neighbours(c, a, self.moves);
             for &(y, w) in &nb[..m] {
                 let y = y as usize;
                 if self.mark[y] == g && self.dist[y] > d + w {
                     self.dist[y] = d + w;
-                    self.heap.push(Reverse((d + w, y as u32)));
+                    self.queue.push(d + w, y as u32);
                 }
             }
         }

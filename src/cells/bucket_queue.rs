@@ -47,6 +47,30 @@ impl BucketQueue {
         self.len += 1;
     }
 
+    /// The smallest waiting key.
+    #[inline]
+    pub fn peek_key(&mut self) -> Option<u32> {
+        if self.len == 0 {
+            return None;
+        }
+        while self.buckets[self.cur as usize % SPAN].is_empty() {
+            self.cur += 1;
+        }
+        Some(self.cur)
+    }
+
+    /// Moves the window to start at `key` when it is ahead, so that keys up
+    /// to `key + SPAN − 1` may be pushed. Nothing may wait below `key`
+    /// (true when `key` was popped from elsewhere in key order, as when
+    /// sorted seeds are merged with the queue).
+    #[inline]
+    pub fn advance_to(&mut self, key: u32) {
+        if self.len == 0 || key > self.cur {
+            debug_assert!(self.peek_key().is_none_or(|k| k >= key), "a key below {key} is waiting");
+            self.cur = key;
+        }
+    }
+
     /// The entry with the smallest key, `(key, item)`.
     #[inline]
     pub fn pop(&mut self) -> Option<(u32, u32)> {

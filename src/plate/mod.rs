@@ -20,8 +20,9 @@
 //! periodic cell; keep the colony away from the edges).
 //!
 //! Numerics: semi-implicit Fourier spectral step with a stabilised split
-//! for the variable modulus ([`spectral_step`]); FFTs planned once
-//! ([`fft2`]), no allocation per step.
+//! for the variable modulus ([`spectral_step`]), run as two fused passes
+//! over half-transformed fields ([`passes`]); transforms planned once
+//! ([`fft2`], [`passes`]), no allocation per step.
 
 pub mod bench;
 pub mod fft2;
@@ -29,9 +30,12 @@ pub mod film;
 pub mod mesh;
 pub mod metrics;
 pub mod params;
+pub mod passes;
 pub mod residual;
 pub mod spectral_step;
 
+#[cfg(test)]
+mod reference;
 #[cfg(test)]
 mod tests;
 
@@ -148,7 +152,7 @@ impl PlateScene {
             uy_hat: solver.fft_mut().make_spec(),
         };
         solver.analyse_xi(&mut state);
-        solver.refresh(params, &state, &material);
+        solver.refresh(params, &mut state, &material);
         let (core, corona) = metrics::core_corona(&material);
         let mut s = Self { params: params.clone(), state, material, solver, core, corona, pattern_radius: 0.0 };
         s.pattern_radius = s.estimate_pattern_radius();
@@ -219,7 +223,7 @@ impl PlateScene {
     pub fn set_residual_strain(&mut self, residual: ResidualStrain) -> Result<(), PlateError> {
         check_residual(&residual, self.params.n)?;
         self.material.residual = residual;
-        self.solver.refresh(&self.params, &self.state, &self.material);
+        self.solver.refresh(&self.params, &mut self.state, &self.material);
         if !matches!(self.params.layout, FilmLayout::Disc { .. } | FilmLayout::Corona { .. }) {
             self.pattern_radius = self.estimate_pattern_radius();
         }
@@ -245,7 +249,7 @@ impl PlateScene {
         }
         self.material.young = young.clone();
         self.solver.set_material(&self.params, &self.material);
-        self.solver.refresh(&self.params, &self.state, &self.material);
+        self.solver.refresh(&self.params, &mut self.state, &self.material);
         let (core, corona) = metrics::core_corona(&self.material);
         self.core = core;
         self.corona = corona;
@@ -260,7 +264,7 @@ impl PlateScene {
         }
         self.material.moment = moment;
         self.solver.set_material(&self.params, &self.material);
-        self.solver.refresh(&self.params, &self.state, &self.material);
+        self.solver.refresh(&self.params, &mut self.state, &self.material);
         Ok(())
     }
 
@@ -269,7 +273,7 @@ impl PlateScene {
         check_field("xi", xi, self.params.n)?;
         self.state.xi.data.copy_from_slice(&xi.data);
         self.solver.analyse_xi(&mut self.state);
-        self.solver.refresh(&self.params, &self.state, &self.material);
+        self.solver.refresh(&self.params, &mut self.state, &self.material);
         Ok(())
     }
 

@@ -27,34 +27,53 @@
 //! The in-plane displacement and the deflection are advanced from the same
 //! stress (Jacobi coupling); the stress and strain fields are recomputed at
 //! the end of each step, so they always describe the current state.
+//!
+//! The step runs as two fused passes ([`super::passes`]): the *column pass*
+//! takes every analysed field (`σ`, `q = σ·∇ξ`, and the bending moments of
+//! a variable-`D` film) through its column FFT, applies the implicit updates
+//! mode by mode, and forms and column-transforms the spectra of every
+//! synthesised field (`ξ`, `∇ξ`, `sym ∇u`, and `∂∂ξ` or `Δξ` when needed);
+//! the *row pass* finishes their inverse transforms row by row, computes
+//! strain, stress and flux there, and starts the forward transforms of the
+//! analysed fields for the next step. The analysed fields of a step are
+//! thus those of the state it starts from, exactly as in the unfused
+//! scheme (kept as the test reference, `reference.rs`). `∂_x ξ` comes from
+//! the column transform of `ξ̂` times `i k_x` in the row pass, and `∇ξ` and
+//! `q` exist only one grid row at a time.
 
 use rustfft::num_complex::Complex64;
 
 use super::fft2::Fft2;
 use super::params::PlateParams;
+use super::passes::{ColumnBlock, GridRow, Passes, REAL_ROWS, RowSplit};
 use super::residual::ResidualStrain;
 use crate::field::Field2;
 
-/// Named stages of one step, run in the order of [`SpectralSolver::stages`].
+/// Named stages of one step, in run order (see [`SpectralSolver::stages`]).
+/// The two passes always run; the optional terms are computed inside them
+/// when listed and cost nothing when not.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Stage {
-    /// Implicit in-plane update from the current stress (eq. `plategrowth2bis`).
-    InPlane,
+    /// Per block of spectrum rows: column FFTs of `σ` and `q`, the implicit
+    /// in-plane update (eq. `plategrowth2bis`) and out-of-plane update (eq.
+    /// `plategrowth1bis`) from the stress of the current state (Jacobi
+    /// coupling), then the spectra of `ξ`, `∇ξ` and `sym ∇u` of the new
+    /// state and their inverse column FFTs.
+    ColumnPass,
     /// Explicit remainder of the variable-`D` bending operator (only when
-    /// `E(x)` is not uniform or `E_ref ≠ E`).
+    /// `E(x)` is not uniform or `E_ref ≠ E`): the row pass forms the moments
+    /// `M(ξ; D(x))` from `∂∂ξ` and starts their transforms, the column pass
+    /// adds `∂_αβ M̂ + D_ref |k|⁴ ξ̂` to the out-of-plane update.
     BendingRemainder,
-    /// Growth-moment source `Δ(D C_M)` (only when `C_M` is supplied).
+    /// Growth-moment source `Δ(D C_M)` added in the column pass (only when
+    /// `C_M` is supplied; `Δξ` is then kept for the energy).
     GrowthMoment,
-    /// Implicit out-of-plane update (eq. `plategrowth1bis`).
-    OutOfPlane,
-    /// Inverse FFT of `ξ̂` to the real deflection.
-    Synthesis,
-    /// Gradients of `ξ`, symmetric gradient of `u` (and `Δξ` for the energy
-    /// of a variable-`D` film).
-    Gradients,
-    /// Strain and stress (eqs. `strain`, `stress`) and the flux `σ·∇ξ`.
-    Stress,
-    /// Non-finite detection on `ξ` and `σ`.
+    /// Per grid row: inverse row FFTs of the synthesised fields, strain and
+    /// stress (eqs. `strain`, `stress`), the flux `σ·∇ξ` and the stress
+    /// stabiliser, then forward row FFTs of `σ` and `q` for the next step.
+    RowPass,
+    /// Non-finite detection on `ξ` and `σ`, from per-row sums the row pass
+    /// gathers (cells are located only on failure).
     FiniteCheck,
 }
 
@@ -97,13 +116,11 @@ pub struct PlateState {
     pub uy_hat: Vec<Complex64>,
 }
 
-/// Fields derived from the current state, recomputed every step.
+/// Fields derived from the current state, recomputed every step. (The
+/// gradient `∇ξ` and the flux `q = σ·∇ξ` live only one grid row at a time,
+/// inside the row pass.)
 #[derive(Clone, Debug)]
 pub struct Derived {
-    /// `∂_x ξ`.
-    pub gx: Field2,
-    /// `∂_y ξ`.
-    pub gy: Field2,
     /// Total strain `ε_xx` (eq. `strain`).
     pub exx: Field2,
     /// `ε_yy`.
@@ -116,19 +133,54 @@ pub struct Derived {
     pub syy: Field2,
     /// `σ_xy`.
     pub sxy: Field2,
-    /// `q_x = σ_xx ∂_xξ + σ_xy ∂_yξ`.
-    pub qx: Field2,
-    /// `q_y = σ_xy ∂_xξ + σ_yy ∂_yξ`.
-    pub qy: Field2,
     /// `Δξ` (kept up to date only for a variable-`D` film).
     pub lap: Field2,
 }
 
-/// The scheme's constants, wavenumbers, implicit factors and workspace.
+/// Synthesised fields of the column pass (work-buffer slot).
+mod synth {
+    /// `ξ`; its row transform times `i k_x` also gives `∂_x ξ`.
+    pub const XI: usize = 0;
+    /// `∂_y ξ`.
+    pub const GY: usize = 1;
+    /// `∂_x u_x`.
+    pub const UXX: usize = 2;
+    /// `∂_y u_y`.
+    pub const UYY: usize = 3;
+    /// `½(∂_y u_x + ∂_x u_y)`.
+    pub const UXY: usize = 4;
+    /// `∂_xx ξ` (bending remainder) or `Δξ` (growth moment alone).
+    pub const XXX: usize = 5;
+    /// `∂_yy ξ` (bending remainder).
+    pub const XYY: usize = 6;
+    /// `∂_xy ξ` (bending remainder).
+    pub const XXY: usize = 7;
+}
+
+/// Analysed fields of the row pass (work-buffer slot).
+mod analysed {
+    /// `σ_xx`.
+    pub const SXX: usize = 0;
+    /// `σ_yy`.
+    pub const SYY: usize = 1;
+    /// `σ_xy`.
+    pub const SXY: usize = 2;
+    /// `q_x`.
+    pub const QX: usize = 3;
+    /// `q_y`.
+    pub const QY: usize = 4;
+    /// `M_xx` (bending remainder).
+    pub const MXX: usize = 5;
+    /// `M_yy` (bending remainder).
+    pub const MYY: usize = 6;
+    /// `M_xy` (bending remainder).
+    pub const MXY: usize = 7;
+}
+
+/// The scheme's constants, wavenumbers and implicit factors.
 #[derive(Debug)]
-pub struct SpectralSolver {
+struct Scheme {
     n: usize,
-    nh: usize,
     dt: f64,
     c: f64,
     a: f64,
@@ -137,27 +189,96 @@ pub struct SpectralSolver {
     h: f64,
     e_ref: f64,
     d_ref: f64,
-    stress_stab: f64,
-    /// Current stress stabiliser `S = stress_stab · max_x max(|σ_1|, |σ_2|)`.
-    stab: f64,
     kx: Vec<f64>,
     ky: Vec<f64>,
     kdx: Vec<f64>,
     kdy: Vec<f64>,
-    inv_xi: Vec<f64>,
+    /// Implicit out-of-plane factor `1 + dt (c D_ref |k|⁴ + m)`.
+    d_xi: Vec<f64>,
     a11: Vec<f64>,
     a12: Vec<f64>,
     a22: Vec<f64>,
-    moment_hat: Vec<Complex64>,
+    /// `Δ(D C_M)` in Fourier space, when a growth moment is set.
+    moment_hat: Option<Vec<Complex64>>,
+    /// Whether the bending remainder runs.
+    bending: bool,
+}
+
+/// What the row pass gathers for the stress stabiliser and the finite
+/// check.
+#[derive(Clone, Copy, Debug, Default)]
+struct RowStats {
+    /// Largest principal stress magnitude.
+    s1_max: f64,
+    /// Sums of `ξ`, `σ_xx`, `σ_yy`, `σ_xy`.
+    sums: [f64; 4],
+}
+
+impl RowStats {
+    fn join(a: Self, b: Self) -> Self {
+        let mut sums = a.sums;
+        for (s, t) in sums.iter_mut().zip(b.sums) {
+            *s += t;
+        }
+        Self { s1_max: a.s1_max.max(b.s1_max), sums }
+    }
+}
+
+/// The real fields the row pass writes, for a run of grid rows.
+struct RowFields<'a> {
+    n: usize,
+    /// Empty when `ξ` is not synthesised (a refresh keeps the given `ξ`).
+    xi: &'a mut [f64],
+    exx: &'a mut [f64],
+    eyy: &'a mut [f64],
+    exy: &'a mut [f64],
+    sxx: &'a mut [f64],
+    syy: &'a mut [f64],
+    sxy: &'a mut [f64],
+    /// Empty when `Δξ` is not kept.
+    lap: &'a mut [f64],
+}
+
+/// `s.split_at_mut(at)`, with an empty slice splitting into two empty ones.
+fn cut(s: &mut [f64], at: usize) -> (&mut [f64], &mut [f64]) {
+    if s.is_empty() { s.split_at_mut(0) } else { s.split_at_mut(at) }
+}
+
+impl RowSplit for RowFields<'_> {
+    fn rows(&self) -> usize {
+        self.exx.len() / self.n
+    }
+
+    fn split_at(self, at: usize) -> (Self, Self) {
+        let k = at * self.n;
+        let (xi0, xi1) = cut(self.xi, k);
+        let (exx0, exx1) = cut(self.exx, k);
+        let (eyy0, eyy1) = cut(self.eyy, k);
+        let (exy0, exy1) = cut(self.exy, k);
+        let (sxx0, sxx1) = cut(self.sxx, k);
+        let (syy0, syy1) = cut(self.syy, k);
+        let (sxy0, sxy1) = cut(self.sxy, k);
+        let (lap0, lap1) = cut(self.lap, k);
+        let n = self.n;
+        (
+            RowFields { n, xi: xi0, exx: exx0, eyy: eyy0, exy: exy0, sxx: sxx0, syy: syy0, sxy: sxy0, lap: lap0 },
+            RowFields { n, xi: xi1, exx: exx1, eyy: eyy1, exy: exy1, sxx: sxx1, syy: syy1, sxy: sxy1, lap: lap1 },
+        )
+    }
+}
+
+/// The scheme, its passes and the derived fields of the current state.
+#[derive(Debug)]
+pub struct SpectralSolver {
+    scheme: Scheme,
+    stress_stab: f64,
+    /// Current stress stabiliser `S = stress_stab · max_x max(|σ_1|, |σ_2|)`.
+    stab: f64,
+    /// Field sums of the last row pass (for [`Stage::FiniteCheck`]).
+    sums: [f64; 4],
     stages: Vec<Stage>,
     fft: Fft2,
-    s1: Vec<Complex64>,
-    s2: Vec<Complex64>,
-    s3: Vec<Complex64>,
-    acc: Vec<Complex64>,
-    r1: Vec<f64>,
-    r2: Vec<f64>,
-    r3: Vec<f64>,
+    passes: Passes,
     /// Derived fields of the current state.
     pub derived: Derived,
 }
@@ -177,22 +298,16 @@ impl SpectralSolver {
         let kdy: Vec<f64> = ky.iter().enumerate().map(|(j, &k)| if j == n / 2 { 0.0 } else { k }).collect();
         let zf = Field2::zeros(n, n, params.dx);
         let derived = Derived {
-            gx: zf.clone(),
-            gy: zf.clone(),
             exx: zf.clone(),
             eyy: zf.clone(),
             exy: zf.clone(),
             sxx: zf.clone(),
             syy: zf.clone(),
             sxy: zf.clone(),
-            qx: zf.clone(),
-            qy: zf.clone(),
             lap: zf,
         };
-        let spec = fft.make_spec();
-        let mut s = Self {
+        let scheme = Scheme {
             n,
-            nh,
             dt: params.dt,
             c: params.mobility_xi(),
             a: params.mobility_u(),
@@ -201,25 +316,24 @@ impl SpectralSolver {
             h: params.thickness,
             e_ref: 0.0,
             d_ref: 0.0,
-            stress_stab: params.stress_stab,
-            stab: 0.0,
             kx,
             ky,
             kdx,
             kdy,
-            inv_xi: vec![0.0; nh * n],
+            d_xi: vec![0.0; nh * n],
             a11: vec![0.0; nh * n],
             a12: vec![0.0; nh * n],
             a22: vec![0.0; nh * n],
-            moment_hat: spec.clone(),
+            moment_hat: None,
+            bending: false,
+        };
+        let mut s = Self {
+            scheme,
+            stress_stab: params.stress_stab,
+            stab: 0.0,
+            sums: [0.0; 4],
             stages: Vec::new(),
-            s1: spec.clone(),
-            s2: spec.clone(),
-            s3: spec.clone(),
-            acc: spec,
-            r1: vec![0.0; n * n],
-            r2: vec![0.0; n * n],
-            r3: vec![0.0; n * n],
+            passes: Passes::new(n, params.parallel),
             fft,
             derived,
         };
@@ -227,53 +341,64 @@ impl SpectralSolver {
         s
     }
 
-    /// Re-derives `E_ref`, the implicit factors, the growth-moment source and
-    /// the stage list after the modulus field or `C_M` changed.
+    /// Re-derives `E_ref`, the implicit factors, the growth-moment source,
+    /// the stage list and the pass buffers after the modulus field or `C_M`
+    /// changed (call [`Self::refresh`] next).
     pub fn set_material(&mut self, params: &PlateParams, material: &Material) {
         let (emin, emax) = material.young.min_max();
-        self.e_ref = params.ref_factor * emax;
-        self.d_ref = params.d_of(self.e_ref);
+        let k = &mut self.scheme;
+        k.e_ref = params.ref_factor * emax;
+        k.d_ref = params.d_of(k.e_ref);
         let uniform = emin == emax && params.ref_factor == 1.0;
-        let (n, nh, dt) = (self.n, self.nh, self.dt);
-        let eb_ref = self.e_ref / (1.0 - self.nu * self.nu);
+        let (n, nh, dt) = (k.n, k.kx.len(), k.dt);
+        let eb_ref = k.e_ref / (1.0 - k.nu * k.nu);
         for i in 0..nh {
             for j in 0..n {
                 let idx = i * n + j;
-                let k2 = self.kx[i] * self.kx[i] + self.ky[j] * self.ky[j];
-                self.inv_xi[idx] = 1.0 / (1.0 + dt * (self.c * self.d_ref * k2 * k2 + self.m));
+                let k2 = k.kx[i] * k.kx[i] + k.ky[j] * k.ky[j];
+                k.d_xi[idx] = 1.0 + dt * (k.c * k.d_ref * k2 * k2 + k.m);
                 // A = (1 + dt m) I + dt a Ē_ref [(1−ν)/2 |kd|² I + (1+ν)/2 kd kdᵀ]
-                let (p, q) = (self.kdx[i], self.kdy[j]);
+                let (p, q) = (k.kdx[i], k.kdy[j]);
                 let kd2 = p * p + q * q;
-                let g = dt * self.a * eb_ref;
-                let d0 = 1.0 + dt * self.m + g * 0.5 * (1.0 - self.nu) * kd2;
-                let b = g * 0.5 * (1.0 + self.nu);
+                let g = dt * k.a * eb_ref;
+                let d0 = 1.0 + dt * k.m + g * 0.5 * (1.0 - k.nu) * kd2;
+                let b = g * 0.5 * (1.0 + k.nu);
                 let (m11, m12, m22) = (d0 + b * p * p, b * p * q, d0 + b * q * q);
                 let det = m11 * m22 - m12 * m12;
-                self.a11[idx] = m22 / det;
-                self.a12[idx] = -m12 / det;
-                self.a22[idx] = m11 / det;
+                k.a11[idx] = m22 / det;
+                k.a12[idx] = -m12 / det;
+                k.a22[idx] = m11 / det;
             }
         }
-        self.stages.clear();
-        self.stages.push(Stage::InPlane);
-        if !uniform {
-            self.stages.push(Stage::BendingRemainder);
-        }
-        if let Some(cm) = &material.moment {
+        k.bending = !uniform;
+        k.moment_hat = material.moment.as_ref().map(|cm| {
             // Source Δ(D C_M): FFT of D(x) C_M(x), times −|k|².
-            for (o, (e, c)) in self.r1.iter_mut().zip(material.young.data.iter().zip(&cm.data)) {
-                *o = params.d_of(*e) * c;
-            }
-            self.fft.forward(&self.r1, &mut self.moment_hat);
+            let dcm: Vec<f64> = material.young.data.iter().zip(&cm.data).map(|(e, c)| params.d_of(*e) * c).collect();
+            let mut hat = self.fft.make_spec();
+            self.fft.forward(&dcm, &mut hat);
             for i in 0..nh {
                 for j in 0..n {
-                    let k2 = self.kx[i] * self.kx[i] + self.ky[j] * self.ky[j];
-                    self.moment_hat[i * n + j] *= -k2;
+                    let k2 = k.kx[i] * k.kx[i] + k.ky[j] * k.ky[j];
+                    hat[i * n + j] *= -k2;
                 }
             }
+            hat
+        });
+        self.stages.clear();
+        self.stages.push(Stage::ColumnPass);
+        if k.bending {
+            self.stages.push(Stage::BendingRemainder);
+        }
+        if k.moment_hat.is_some() {
             self.stages.push(Stage::GrowthMoment);
         }
-        self.stages.extend([Stage::OutOfPlane, Stage::Synthesis, Stage::Gradients, Stage::Stress, Stage::FiniteCheck]);
+        self.stages.extend([Stage::RowPass, Stage::FiniteCheck]);
+        let (n_in, n_out) = match (k.bending, k.moment_hat.is_some()) {
+            (true, _) => (analysed::MXY + 1, synth::XXY + 1),
+            (false, true) => (analysed::QY + 1, synth::XXX + 1),
+            (false, false) => (analysed::QY + 1, synth::UXY + 1),
+        };
+        self.passes.set_fields(n_in, n_out);
     }
 
     /// The stage list, in run order.
@@ -284,17 +409,17 @@ impl SpectralSolver {
     /// True when `Δξ` is kept in real space (variable `D` or a growth
     /// moment), i.e. when the bending remainder or moment stage runs.
     pub fn needs_lap(&self) -> bool {
-        self.stages.iter().any(|s| matches!(s, Stage::BendingRemainder | Stage::GrowthMoment))
+        self.scheme.bending || self.scheme.moment_hat.is_some()
     }
 
     /// Reference modulus `E_ref` of the stabilised split.
     pub fn e_ref(&self) -> f64 {
-        self.e_ref
+        self.scheme.e_ref
     }
 
     /// True when the FFTs use the rayon pool.
     pub fn parallel(&self) -> bool {
-        self.fft.parallel()
+        self.passes.parallel()
     }
 
     /// Planned transforms (for metrics that need a spectrum).
@@ -308,231 +433,76 @@ impl SpectralSolver {
         self.fft.forward(&state.xi.data, &mut state.xi_hat);
     }
 
-    /// Recomputes the derived fields (gradients, strain, stress) of `state`.
-    pub fn refresh(&mut self, params: &PlateParams, state: &PlateState, material: &Material) {
-        let lap = self.needs_lap();
-        self.gradients(state, lap);
-        self.stress(params, material);
+    /// Recomputes the derived fields (gradients, strain, stress) of `state`
+    /// and the analysed fields the next step starts from. The state is
+    /// left as it is (`&mut` only because the column pass hands the
+    /// spectra out mutably; without advancing it only reads them).
+    pub fn refresh(&mut self, params: &PlateParams, state: &mut PlateState, material: &Material) {
+        self.column_pass(false, [&mut state.xi_hat, &mut state.ux_hat, &mut state.uy_hat]);
+        let stats = self.row_pass(params, None, material);
+        self.stab = self.stress_stab * stats.s1_max;
+        self.sums = stats.sums;
     }
 
     /// Advances `state` by one step of `dt`.
     pub fn step(&mut self, params: &PlateParams, state: &mut PlateState, material: &Material) -> Result<(), NonFinite> {
-        let lap = self.needs_lap();
-        let use_acc = lap;
-        if use_acc {
-            self.acc.iter_mut().for_each(|v| *v = Complex64::default());
-        }
         for si in 0..self.stages.len() {
             match self.stages[si] {
-                Stage::InPlane => self.in_plane(state),
-                Stage::BendingRemainder => self.bending_remainder(params, state, material),
-                Stage::GrowthMoment => {
-                    for (a, s) in self.acc.iter_mut().zip(&self.moment_hat) {
-                        *a += s;
-                    }
+                Stage::ColumnPass => {
+                    self.column_pass(true, [&mut state.xi_hat, &mut state.ux_hat, &mut state.uy_hat]);
                 }
-                Stage::OutOfPlane => self.out_of_plane(state, use_acc),
-                Stage::Synthesis => self.fft.inverse(&state.xi_hat, &mut state.xi.data),
-                Stage::Gradients => self.gradients(state, lap),
-                Stage::Stress => self.stress(params, material),
+                // Terms of the passes (see their docs).
+                Stage::BendingRemainder | Stage::GrowthMoment => {}
+                Stage::RowPass => {
+                    let stats = self.row_pass(params, Some(&mut state.xi), material);
+                    self.stab = self.stress_stab * stats.s1_max;
+                    self.sums = stats.sums;
+                }
                 Stage::FiniteCheck => self.finite_check(state)?,
             }
         }
         state.step += 1;
-        state.time += self.dt;
+        state.time += self.scheme.dt;
         Ok(())
     }
 
-    /// `û ← A⁻¹ [û + dt a (∇·σ + L_ref û)]` (eq. `plategrowth2bis`).
-    fn in_plane(&mut self, state: &mut PlateState) {
-        let d = &self.derived;
-        self.fft.forward(&d.sxx.data, &mut self.s1);
-        self.fft.forward(&d.syy.data, &mut self.s2);
-        self.fft.forward(&d.sxy.data, &mut self.s3);
-        let (n, nh, dt, a, nu) = (self.n, self.nh, self.dt, self.a, self.nu);
-        let eb_ref = self.e_ref / (1.0 - nu * nu);
-        let i_unit = Complex64::new(0.0, 1.0);
-        let (ca, cb) = (0.5 * (1.0 - nu), 0.5 * (1.0 + nu));
-        let kdy = &self.kdy[..n];
-        // Row `i` of every spectral array as a slice of length n, so the
-        // inner loop runs without bounds checks.
-        for i in 0..nh {
-            let p = self.kdx[i];
-            let row = i * n..(i + 1) * n;
-            let (s1, s2, s3) = (&self.s1[row.clone()], &self.s2[row.clone()], &self.s3[row.clone()]);
-            let (a11, a12, a22) = (&self.a11[row.clone()], &self.a12[row.clone()], &self.a22[row.clone()]);
-            let (uxr, uyr) = (&mut state.ux_hat[row.clone()], &mut state.uy_hat[row]);
-            for j in 0..n {
-                let q = kdy[j];
-                let (ux, uy) = (uxr[j], uyr[j]);
-                let divx = i_unit * (s1[j] * p + s3[j] * q);
-                let divy = i_unit * (s3[j] * p + s2[j] * q);
-                let kd2 = p * p + q * q;
-                let div_u = ux * p + uy * q;
-                let lx = (ux * (ca * kd2) + div_u * (cb * p)) * eb_ref;
-                let ly = (uy * (ca * kd2) + div_u * (cb * q)) * eb_ref;
-                let rx = ux + (divx + lx) * (dt * a);
-                let ry = uy + (divy + ly) * (dt * a);
-                uxr[j] = rx * a11[j] + ry * a12[j];
-                uyr[j] = rx * a12[j] + ry * a22[j];
-            }
-        }
+    /// [`Stage::ColumnPass`]: with `advance`, the implicit updates of
+    /// `[ξ̂, û_x, û_y]` mode by mode, then the synthesised spectra of the
+    /// (new) state for the row pass.
+    fn column_pass(&mut self, advance: bool, spectra: [&mut [Complex64]; 3]) {
+        let (k, stab) = (&self.scheme, self.stab);
+        self.passes.column_pass(advance, spectra, &|blk, sp| k.modes(blk, sp, advance, stab));
     }
 
-    /// `acc ← ∂_αβ M_αβ(ξ; D(x)) + D_ref |k|⁴ ξ̂` with
-    /// `M_xx = −D(ξ_xx + ν ξ_yy)`, `M_yy = −D(ξ_yy + ν ξ_xx)`,
-    /// `M_xy = −D(1−ν) ξ_xy` (Kirchhoff plate with variable rigidity).
-    fn bending_remainder(&mut self, params: &PlateParams, state: &PlateState, material: &Material) {
-        let (n, nh, nu) = (self.n, self.nh, self.nu);
-        for i in 0..nh {
-            for j in 0..n {
-                let idx = i * n + j;
-                let x = state.xi_hat[idx];
-                self.s1[idx] = x * (-self.kx[i] * self.kx[i]);
-                self.s2[idx] = x * (-self.ky[j] * self.ky[j]);
-                self.s3[idx] = x * (-self.kdx[i] * self.kdy[j]);
-            }
-        }
-        self.fft.inverse_in_place(&mut self.s1, &mut self.r1);
-        self.fft.inverse_in_place(&mut self.s2, &mut self.r2);
-        self.fft.inverse_in_place(&mut self.s3, &mut self.r3);
-        let dfac = params.d_of(1.0);
-        for k in 0..n * n {
-            let d = dfac * material.young.data[k];
-            let (xx, yy, xy) = (self.r1[k], self.r2[k], self.r3[k]);
-            self.r1[k] = -d * (xx + nu * yy);
-            self.r2[k] = -d * (yy + nu * xx);
-            self.r3[k] = -d * (1.0 - nu) * xy;
-        }
-        self.fft.forward(&self.r1, &mut self.s1);
-        self.fft.forward(&self.r2, &mut self.s2);
-        self.fft.forward(&self.r3, &mut self.s3);
-        for i in 0..nh {
-            for j in 0..n {
-                let idx = i * n + j;
-                let k2 = self.kx[i] * self.kx[i] + self.ky[j] * self.ky[j];
-                let b = self.s1[idx] * (-self.kx[i] * self.kx[i])
-                    + self.s3[idx] * (-2.0 * self.kdx[i] * self.kdy[j])
-                    + self.s2[idx] * (-self.ky[j] * self.ky[j]);
-                self.acc[idx] = b + state.xi_hat[idx] * (self.d_ref * k2 * k2);
-            }
-        }
-    }
-
-    /// `ξ̂ ← [ξ̂ + dt c (h i kd·q̂ + acc + h S |k|² ξ̂)] / (1 + dt (c D_ref k⁴ + c h S |k|² + m))`
-    /// (eq. `plategrowth1bis` with the stress stabiliser `S ≥ 0`, see the
-    /// module docs).
-    fn out_of_plane(&mut self, state: &mut PlateState, use_acc: bool) {
-        self.fft.forward(&self.derived.qx.data, &mut self.s1);
-        self.fft.forward(&self.derived.qy.data, &mut self.s2);
-        let (n, nh) = (self.n, self.nh);
-        let f = self.dt * self.c;
-        let i_unit = Complex64::new(0.0, 1.0);
-        let hs = self.h * self.stab;
-        let (kdy, ky) = (&self.kdy[..n], &self.ky[..n]);
-        for i in 0..nh {
-            let (p, kx) = (self.kdx[i], self.kx[i]);
-            let row = i * n..(i + 1) * n;
-            let (s1, s2, acc) = (&self.s1[row.clone()], &self.s2[row.clone()], &self.acc[row.clone()]);
-            let (inv_xi, xi) = (&self.inv_xi[row.clone()], &mut state.xi_hat[row]);
-            for j in 0..n {
-                let mut rhs = i_unit * (s1[j] * p + s2[j] * kdy[j]) * self.h;
-                if use_acc {
-                    rhs += acc[j];
-                }
-                if hs > 0.0 {
-                    let k2 = kx * kx + ky[j] * ky[j];
-                    let g = f * hs * k2;
-                    xi[j] = (xi[j] * (1.0 + g) + rhs * f) / (1.0 / inv_xi[j] + g);
-                } else {
-                    xi[j] = (xi[j] + rhs * f) * inv_xi[j];
-                }
-            }
-        }
-    }
-
-    /// Gradients of `ξ` into `gx, gy`; `sym ∇u` into `exx, eyy, exy`
-    /// (displacement part only; [`Self::stress`] completes the strain).
-    fn gradients(&mut self, state: &PlateState, lap: bool) {
-        let (n, nh) = (self.n, self.nh);
-        let i_unit = Complex64::new(0.0, 1.0);
-        let kdy = &self.kdy[..n];
-        for i in 0..nh {
-            let p = self.kdx[i];
-            let row = i * n..(i + 1) * n;
-            let (xi, s1, s2) = (&state.xi_hat[row.clone()], &mut self.s1[row.clone()], &mut self.s2[row]);
-            for j in 0..n {
-                let x = xi[j] * i_unit;
-                s1[j] = x * p;
-                s2[j] = x * kdy[j];
-            }
-        }
-        self.fft.inverse_in_place(&mut self.s1, &mut self.derived.gx.data);
-        self.fft.inverse_in_place(&mut self.s2, &mut self.derived.gy.data);
-        for i in 0..nh {
-            let p = self.kdx[i];
-            let row = i * n..(i + 1) * n;
-            let (uxr, uyr) = (&state.ux_hat[row.clone()], &state.uy_hat[row.clone()]);
-            let (s1, s2, s3) = (&mut self.s1[row.clone()], &mut self.s2[row.clone()], &mut self.s3[row]);
-            for j in 0..n {
-                let (ux, uy) = (uxr[j] * i_unit, uyr[j] * i_unit);
-                s1[j] = ux * p;
-                s2[j] = uy * kdy[j];
-                s3[j] = (ux * kdy[j] + uy * p) * 0.5;
-            }
-        }
-        self.fft.inverse_in_place(&mut self.s1, &mut self.derived.exx.data);
-        self.fft.inverse_in_place(&mut self.s2, &mut self.derived.eyy.data);
-        self.fft.inverse_in_place(&mut self.s3, &mut self.derived.exy.data);
-        if lap {
-            for i in 0..nh {
-                for j in 0..n {
-                    let idx = i * n + j;
-                    self.s1[idx] = state.xi_hat[idx] * -(self.kx[i] * self.kx[i] + self.ky[j] * self.ky[j]);
-                }
-            }
-            self.fft.inverse_in_place(&mut self.s1, &mut self.derived.lap.data);
-        }
-    }
-
-    /// Completes the strain (eq. `strain`), the stress (eq. `stress`) with
-    /// the local modulus, and the flux `q_β = σ_αβ ∂_α ξ`.
-    fn stress(&mut self, params: &PlateParams, material: &Material) {
-        let nu = self.nu;
-        let ebf = params.e_bar_of(1.0);
-        let n2 = self.n * self.n;
-        let Derived { gx, gy, exx, eyy, exy, sxx, syy, sxy, qx, qy, .. } = &mut self.derived;
-        // Slices of one known length, so the loop runs without bounds checks.
-        let (gx, gy) = (&gx.data[..n2], &gy.data[..n2]);
-        let (exx, eyy, exy) = (&mut exx.data[..n2], &mut eyy.data[..n2], &mut exy.data[..n2]);
-        let (sxx, syy, sxy) = (&mut sxx.data[..n2], &mut syy.data[..n2], &mut sxy.data[..n2]);
-        let (qx, qy) = (&mut qx.data[..n2], &mut qy.data[..n2]);
-        let r = &material.residual;
-        let (rxx, ryy, rxy) = (&r.xx.data[..n2], &r.yy.data[..n2], &r.xy.data[..n2]);
-        let young = &material.young.data[..n2];
-        let mut s1_max = 0.0f64;
-        for k in 0..n2 {
-            let (gx, gy) = (gx[k], gy[k]);
-            let e_xx = exx[k] + 0.5 * gx * gx + rxx[k];
-            let e_yy = eyy[k] + 0.5 * gy * gy + ryy[k];
-            let e_xy = exy[k] + 0.5 * gx * gy + rxy[k];
-            exx[k] = e_xx;
-            eyy[k] = e_yy;
-            exy[k] = e_xy;
-            let eb = ebf * young[k];
-            let s_xx = eb * (e_xx + nu * e_yy);
-            let s_yy = eb * (e_yy + nu * e_xx);
-            let s_xy = eb * (1.0 - nu) * e_xy;
-            sxx[k] = s_xx;
-            syy[k] = s_yy;
-            sxy[k] = s_xy;
-            qx[k] = s_xx * gx + s_xy * gy;
-            qy[k] = s_xy * gx + s_yy * gy;
-            // Largest principal stress magnitude.
-            let s1 = 0.5 * (s_xx + s_yy).abs() + (0.25 * (s_xx - s_yy) * (s_xx - s_yy) + s_xy * s_xy).sqrt();
-            s1_max = s1_max.max(s1);
-        }
-        self.stab = self.stress_stab * s1_max;
+    /// [`Stage::RowPass`]: synthesised rows, strain, stress, flux and the
+    /// analysed rows of the next step. `xi` is `None` in a refresh.
+    fn row_pass(&mut self, params: &PlateParams, xi: Option<&mut Field2>, material: &Material) -> RowStats {
+        let k = &self.scheme;
+        let lap = self.scheme.bending || self.scheme.moment_hat.is_some();
+        let with_xi = xi.is_some();
+        let d = &mut self.derived;
+        let view = RowFields {
+            n: k.n,
+            xi: xi.map_or(&mut [][..], |f| &mut f.data[..]),
+            exx: &mut d.exx.data,
+            eyy: &mut d.eyy.data,
+            exy: &mut d.exy.data,
+            sxx: &mut d.sxx.data,
+            syy: &mut d.syy.data,
+            sxy: &mut d.sxy.data,
+            lap: if lap { &mut d.lap.data } else { &mut [][..] },
+        };
+        let consts = RowConsts {
+            n: k.n,
+            kdx: &k.kdx,
+            nu: k.nu,
+            ebf: params.e_bar_of(1.0),
+            dfac: params.d_of(1.0),
+            bending: k.bending,
+            lap_only: !k.bending && lap,
+            with_xi,
+        };
+        self.passes.row_pass(view, &|v, g, scratch| consts.row(v, g, scratch, material), &RowStats::join)
     }
 
     fn finite_check(&self, state: &PlateState) -> Result<(), NonFinite> {
@@ -542,18 +512,9 @@ impl SpectralSolver {
             ("stress_yy", &self.derived.syy),
             ("stress_xy", &self.derived.sxy),
         ];
-        for (quantity, f) in fields {
-            // A sum is non-finite iff some term is (or it overflows, which
-            // is as alarming); locate the cell only on failure.
-            // Eight independent partial sums: a single running sum is one
-            // long dependency chain (about 4 cycles per cell).
-            let part = f.data.chunks(8).fold([0.0f64; 8], |mut acc, c| {
-                for (a, v) in acc.iter_mut().zip(c) {
-                    *a += v;
-                }
-                acc
-            });
-            let s: f64 = part.iter().sum();
+        // A sum is non-finite iff some term is (or it overflows, which is as
+        // alarming); locate the cell only on failure.
+        for ((quantity, f), s) in fields.into_iter().zip(self.sums) {
             if !s.is_finite() {
                 let cell = f.first_non_finite().unwrap_or((0, 0));
                 return Err(NonFinite { quantity, cell });
@@ -561,4 +522,234 @@ impl SpectralSolver {
         }
         Ok(())
     }
+}
+
+impl Scheme {
+    /// The column pass's work on one block of spectrum rows.
+    ///
+    /// With `advance` (slabs hold the analysed spectra of the current state):
+    ///
+    /// - `û ← A⁻¹ [û + dt a (i kd·σ̂ + L_ref û)]` (eq. `plategrowth2bis`);
+    /// - with the bending remainder, `acc = ∂_αβ M̂ + D_ref |k|⁴ ξ̂` with
+    ///   `M_xx = −D(ξ_xx + ν ξ_yy)`, `M_yy = −D(ξ_yy + ν ξ_xx)`,
+    ///   `M_xy = −D(1−ν) ξ_xy` (Kirchhoff plate with variable rigidity); with
+    ///   a growth moment, `acc += Δ(D C_M)^`;
+    /// - `ξ̂ ← [ξ̂ + dt c (h i kd·q̂ + acc + h S |k|² ξ̂)] / (1 + dt (c D_ref k⁴ + c h S |k|² + m))`
+    ///   (eq. `plategrowth1bis` with the stress stabiliser `S ≥ 0`, see the
+    ///   module docs).
+    ///
+    /// Then the slabs receive the spectra of `ξ`, `i kd ξ̂`, the symmetric
+    /// gradient `i sym(kd ⊗ û)` and, when kept, `−k_α k_β ξ̂` or `−|k|² ξ̂`.
+    fn modes(&self, blk: &mut ColumnBlock<'_>, spectra: [&mut [Complex64]; 3], advance: bool, stab: f64) {
+        let n = self.n;
+        let (dt, a, nu, h) = (self.dt, self.a, self.nu, self.h);
+        let eb_ref = self.e_ref / (1.0 - nu * nu);
+        let i_unit = Complex64::new(0.0, 1.0);
+        let (ca, cb) = (0.5 * (1.0 - nu), 0.5 * (1.0 + nu));
+        let f = dt * self.c;
+        let hs = h * stab;
+        let (kdy, ky) = (&self.kdy[..n], &self.ky[..n]);
+        let lap_only = !self.bending && self.moment_hat.is_some();
+        let [xi_b, ux_b, uy_b] = spectra;
+        let [s0, s1, s2, s3, s4, s5, s6, s7, _] = &mut blk.slabs;
+        for (di, i) in blk.rows.clone().enumerate() {
+            let (p, kx) = (self.kdx[i], self.kx[i]);
+            let r = di * blk.stride..di * blk.stride + n;
+            let sr = di * n..(di + 1) * n;
+            let g = i * n..(i + 1) * n;
+            // Row `di` of every block array and row `i` of every table as a
+            // slice of length n, so the inner loop runs without bounds checks.
+            let (xi, ux, uy) = (&mut xi_b[sr.clone()][..n], &mut ux_b[sr.clone()][..n], &mut uy_b[sr][..n]);
+            let (a11, a12, a22, d_xi) = (
+                &self.a11[g.clone()][..n],
+                &self.a12[g.clone()][..n],
+                &self.a22[g.clone()][..n],
+                &self.d_xi[g.clone()][..n],
+            );
+            let mom = self.moment_hat.as_ref().map(|m| &m[g][..n]);
+            let (t0, t1, t2) = (&mut s0[r.clone()][..n], &mut s1[r.clone()][..n], &mut s2[r.clone()][..n]);
+            let (t3, t4) = (&mut s3[r.clone()][..n], &mut s4[r.clone()][..n]);
+            let (t5, t6, t7) = (&mut s5[r.clone()], &mut s6[r.clone()], &mut s7[r]);
+            for j in 0..n {
+                if advance {
+                    // Analysed spectra (slot = `analysed` index).
+                    let (sxx, syy, sxy, qx, qy) = (t0[j], t1[j], t2[j], t3[j], t4[j]);
+                    let q = kdy[j];
+                    let (ux0, uy0) = (ux[j], uy[j]);
+                    let divx = i_unit * (sxx * p + sxy * q);
+                    let divy = i_unit * (sxy * p + syy * q);
+                    let kd2 = p * p + q * q;
+                    let div_u = ux0 * p + uy0 * q;
+                    let lx = (ux0 * (ca * kd2) + div_u * (cb * p)) * eb_ref;
+                    let ly = (uy0 * (ca * kd2) + div_u * (cb * q)) * eb_ref;
+                    let rx = ux0 + (divx + lx) * (dt * a);
+                    let ry = uy0 + (divy + ly) * (dt * a);
+                    ux[j] = rx * a11[j] + ry * a12[j];
+                    uy[j] = rx * a12[j] + ry * a22[j];
+                    let mut rhs = i_unit * (qx * p + qy * q) * h;
+                    let k2 = kx * kx + ky[j] * ky[j];
+                    if self.bending {
+                        let (mxx, myy, mxy) = (t5[j], t6[j], t7[j]);
+                        let b = mxx * (-kx * kx) + mxy * (-2.0 * p * q) + myy * (-ky[j] * ky[j]);
+                        let mut acc = b + xi[j] * (self.d_ref * k2 * k2);
+                        if let Some(m) = mom {
+                            acc += m[j];
+                        }
+                        rhs += acc;
+                    } else if let Some(m) = mom {
+                        rhs += m[j];
+                    }
+                    // One division per mode (a complex one would take two).
+                    if hs > 0.0 {
+                        let gs = f * hs * k2;
+                        xi[j] = (xi[j] * (1.0 + gs) + rhs * f) * (1.0 / (d_xi[j] + gs));
+                    } else {
+                        xi[j] = (xi[j] + rhs * f) * (1.0 / d_xi[j]);
+                    }
+                }
+                // Synthesised spectra (slot = `synth` index) of the new state.
+                let x = xi[j];
+                let xi_i = x * i_unit;
+                let (uxi, uyi) = (ux[j] * i_unit, uy[j] * i_unit);
+                let q = kdy[j];
+                t0[j] = x;
+                t1[j] = xi_i * q;
+                t2[j] = uxi * p;
+                t3[j] = uyi * q;
+                t4[j] = (uxi * q + uyi * p) * 0.5;
+                if self.bending {
+                    t5[j] = x * (-kx * kx);
+                    t6[j] = x * (-ky[j] * ky[j]);
+                    t7[j] = x * (-p * q);
+                } else if lap_only {
+                    t5[j] = x * -(kx * kx + ky[j] * ky[j]);
+                }
+            }
+        }
+    }
+}
+
+/// Constants of the row pass.
+struct RowConsts<'a> {
+    n: usize,
+    kdx: &'a [f64],
+    nu: f64,
+    ebf: f64,
+    dfac: f64,
+    bending: bool,
+    lap_only: bool,
+    with_xi: bool,
+}
+
+impl RowConsts<'_> {
+    /// One grid row: synthesis of `ξ`, `∇ξ`, `sym ∇u` (and `∂∂ξ` or `Δξ`);
+    /// the strain (eq. `strain`), the stress (eq. `stress`) with the local
+    /// modulus and the flux `q_β = σ_αβ ∂_α ξ`; the bending moments; the
+    /// forward row transforms of the analysed fields.
+    fn row(
+        &self,
+        v: &mut RowFields<'_>,
+        g: &mut GridRow<'_>,
+        scratch: &mut [&mut [f64]; REAL_ROWS],
+        material: &Material,
+    ) -> RowStats {
+        let (n, nu) = (self.n, self.nu);
+        let r = g.local * n..(g.local + 1) * n;
+        let gr = g.y * n..(g.y + 1) * n;
+        let mut stats = RowStats::default();
+        if self.with_xi {
+            g.synthesise(synth::XI, None, &mut v.xi[r.clone()]);
+            stats.sums[0] = sum(&v.xi[r.clone()]);
+        }
+        let [gx, gy, qx, qy, s1] = scratch;
+        let (gx, gy, qx, qy, s1) = (&mut gx[..n], &mut gy[..n], &mut qx[..n], &mut qy[..n], &mut s1[..n]);
+        let (exx, eyy, exy) = (&mut v.exx[r.clone()][..n], &mut v.eyy[r.clone()][..n], &mut v.exy[r.clone()][..n]);
+        g.synthesise(synth::XI, Some(self.kdx), gx);
+        g.synthesise(synth::GY, None, gy);
+        g.synthesise(synth::UXX, None, exx);
+        g.synthesise(synth::UYY, None, eyy);
+        g.synthesise(synth::UXY, None, exy);
+        let (sxx, syy, sxy) = (&mut v.sxx[r.clone()][..n], &mut v.syy[r.clone()][..n], &mut v.sxy[r.clone()][..n]);
+        let res = &material.residual;
+        let (rxx, ryy, rxy) =
+            (&res.xx.data[gr.clone()][..n], &res.yy.data[gr.clone()][..n], &res.xy.data[gr.clone()][..n]);
+        let young = &material.young.data[gr][..n];
+        // No reduction inside the loop, so that it vectorises.
+        for k in 0..n {
+            let (gx, gy) = (gx[k], gy[k]);
+            let e_xx = exx[k] + 0.5 * gx * gx + rxx[k];
+            let e_yy = eyy[k] + 0.5 * gy * gy + ryy[k];
+            let e_xy = exy[k] + 0.5 * gx * gy + rxy[k];
+            exx[k] = e_xx;
+            eyy[k] = e_yy;
+            exy[k] = e_xy;
+            let eb = self.ebf * young[k];
+            let s_xx = eb * (e_xx + nu * e_yy);
+            let s_yy = eb * (e_yy + nu * e_xx);
+            let s_xy = eb * (1.0 - nu) * e_xy;
+            sxx[k] = s_xx;
+            syy[k] = s_yy;
+            sxy[k] = s_xy;
+            qx[k] = s_xx * gx + s_xy * gy;
+            qy[k] = s_xy * gx + s_yy * gy;
+            // Largest principal stress magnitude.
+            s1[k] = 0.5 * (s_xx + s_yy).abs() + (0.25 * (s_xx - s_yy) * (s_xx - s_yy) + s_xy * s_xy).sqrt();
+        }
+        stats.s1_max = max(s1);
+        stats.sums[1] = sum(sxx);
+        stats.sums[2] = sum(syy);
+        stats.sums[3] = sum(sxy);
+        g.analyse(analysed::SXX, sxx);
+        g.analyse(analysed::SYY, syy);
+        g.analyse(analysed::SXY, sxy);
+        g.analyse_in_place(analysed::QX, qx);
+        g.analyse_in_place(analysed::QY, qy);
+        if self.lap_only {
+            g.synthesise(synth::XXX, None, &mut v.lap[r]);
+        } else if self.bending {
+            // ∇ξ and q are used up: their rows hold ∂∂ξ, then M.
+            let (xx, yy, xy) = (gx, gy, qx);
+            g.synthesise(synth::XXX, None, xx);
+            g.synthesise(synth::XYY, None, yy);
+            g.synthesise(synth::XXY, None, xy);
+            let lap = &mut v.lap[r][..n];
+            let young = &material.young.data[g.y * n..(g.y + 1) * n][..n];
+            for k in 0..n {
+                let d = self.dfac * young[k];
+                let (a, b, c) = (xx[k], yy[k], xy[k]);
+                lap[k] = a + b;
+                xx[k] = -d * (a + nu * b);
+                yy[k] = -d * (b + nu * a);
+                xy[k] = -d * (1.0 - nu) * c;
+            }
+            g.analyse_in_place(analysed::MXX, xx);
+            g.analyse_in_place(analysed::MYY, yy);
+            g.analyse_in_place(analysed::MXY, xy);
+        }
+        stats
+    }
+}
+
+/// Largest value of a non-negative row (0 for an empty one; NaN entries
+/// are skipped, as by `f64::max`), with eight independent partial maxima.
+fn max(row: &[f64]) -> f64 {
+    let part = row.chunks(8).fold([0.0f64; 8], |mut acc, c| {
+        for (a, &v) in acc.iter_mut().zip(c) {
+            *a = if v > *a { v } else { *a };
+        }
+        acc
+    });
+    part.iter().fold(0.0f64, |m, &v| m.max(v))
+}
+
+/// Sum of a row with eight independent partial sums (a single running sum
+/// is one long dependency chain).
+fn sum(row: &[f64]) -> f64 {
+    let part = row.chunks(8).fold([0.0f64; 8], |mut acc, c| {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a += v;
+        }
+        acc
+    });
+    part.iter().sum()
 }

@@ -422,3 +422,130 @@ fn step_loop() {
         println!("n {n} round {round}: step {ms:.3} ms wall (best batch), {cpu:.3} ms cpu (mean)");
     }
 }
+
+/// Largest `|a − b|` over `max |b|` (0 for two zero fields).
+fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let d = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    if scale == 0.0 { d } else { d / scale }
+}
+
+/// As [`rel_diff`] for spectra.
+fn rel_diff_c(a: &[rustfft::num_complex::Complex64], b: &[rustfft::num_complex::Complex64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+    let d = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).norm()));
+    if scale == 0.0 { d } else { d / scale }
+}
+
+/// A nonlinear scene exercising every term: soft corona (variable modulus,
+/// so the bending remainder), random residual strain on top of a
+/// compressive disc, a random growth moment, a random O(1) deflection,
+/// advanced a few steps so that `u` is nonzero. `n` is not a multiple of
+/// the pass block, so the last block is ragged.
+fn every_term_scene(n: usize, parallel: bool) -> PlateScene {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+    let r = 0.35 * n as f64;
+    let layout = FilmLayout::Corona { core_radius: 0.5 * r, radius: r, edge: 3.0, corona_ratio: 0.2 };
+    let p = PlateParams { layout, parallel, ..base(n) };
+    let mut res = ResidualStrain::disc(n, 1.0, r, 3.0, 0.1);
+    for f in [&mut res.xx, &mut res.yy, &mut res.xy] {
+        f.data.iter_mut().for_each(|v| *v += rng.random_range(-0.02..0.02));
+    }
+    let mut s = PlateScene::new(&p, res, 0).unwrap();
+    let cm = Field2::from_fn(n, n, 1.0, |_, _| rng.random_range(-1e-2..1e-2));
+    s.set_growth_moment(Some(cm)).unwrap();
+    let xi = Field2::from_fn(n, n, 1.0, |_, _| rng.random_range(-0.5..0.5));
+    s.set_deflection(&xi).unwrap();
+    s.run(3).unwrap();
+    s
+}
+
+#[test]
+fn fused_step_equals_unfused_reference() {
+    for (n, parallel) in [(40, false), (40, true), (64, false)] {
+        let mut s = every_term_scene(n, parallel);
+        assert!(s.stages().contains(&Stage::BendingRemainder) && s.stages().contains(&Stage::GrowthMoment));
+        let (p, m) = (s.params().clone(), s.material().clone());
+        let mut state = s.state().clone();
+        let mut r = reference::ReferenceSolver::new(&p, &m);
+        r.refresh(&p, &state, &m);
+        for k in 0..5 {
+            s.step().unwrap();
+            r.step(&p, &mut state, &m).unwrap();
+            let (a, b) = (&s.solver.derived, &r.derived);
+            let errs = [
+                ("xi", rel_diff(&s.state().xi.data, &state.xi.data)),
+                ("xi_hat", rel_diff_c(&s.state().xi_hat, &state.xi_hat)),
+                ("ux_hat", rel_diff_c(&s.state().ux_hat, &state.ux_hat)),
+                ("uy_hat", rel_diff_c(&s.state().uy_hat, &state.uy_hat)),
+                ("exx", rel_diff(&a.exx.data, &b.exx.data)),
+                ("eyy", rel_diff(&a.eyy.data, &b.eyy.data)),
+                ("exy", rel_diff(&a.exy.data, &b.exy.data)),
+                ("sxx", rel_diff(&a.sxx.data, &b.sxx.data)),
+                ("syy", rel_diff(&a.syy.data, &b.syy.data)),
+                ("sxy", rel_diff(&a.sxy.data, &b.sxy.data)),
+                ("lap", rel_diff(&a.lap.data, &b.lap.data)),
+            ];
+            for (what, e) in errs {
+                assert!(e < 1e-12, "n {n} parallel {parallel} step {k}: {what} differs by {e:e} (relative)");
+            }
+        }
+        assert!(s.state().xi.rms() > 0.1 && s.solver.derived.sxx.rms() > 1e-3, "the test state is nonlinear");
+    }
+}
+
+#[test]
+fn fused_step_equals_reference_for_uniform_film_and_moment_alone() {
+    // The two other pass configurations: no optional term, and the growth
+    // moment without the bending remainder (Δξ synthesised directly).
+    for moment in [false, true] {
+        let p = PlateParams { noise: 0.3, ..base(48) };
+        let mut s = PlateScene::new(&p, ResidualStrainSpec::Equibiaxial { sigma0: 0.1 }, 4).unwrap();
+        if moment {
+            s.set_growth_moment(Some(mode(48, 2, 3, 1e-2))).unwrap();
+        }
+        s.run(2).unwrap();
+        let m = s.material().clone();
+        let mut state = s.state().clone();
+        let mut r = reference::ReferenceSolver::new(&p, &m);
+        r.refresh(&p, &state, &m);
+        for _ in 0..4 {
+            s.step().unwrap();
+            r.step(&p, &mut state, &m).unwrap();
+        }
+        let e = rel_diff_c(&s.state().xi_hat, &state.xi_hat)
+            .max(rel_diff(&s.solver.derived.sxy.data, &r.derived.sxy.data))
+            .max(rel_diff(&s.solver.derived.exy.data, &r.derived.exy.data));
+        assert!(e < 1e-12, "moment {moment}: {e:e}");
+        if moment {
+            assert!(rel_diff(&s.solver.derived.lap.data, &r.derived.lap.data) < 1e-12);
+        }
+    }
+}
+
+/// Fused step against the unfused reference, interleaved in one process
+/// (best of 7 batches of 10 steps each): `PLATE_N` (default 256 and 512),
+/// the benchmark's compressed disc, uniform film, serial.
+#[test]
+#[ignore]
+fn fused_vs_reference_timing() {
+    let sizes: Vec<usize> =
+        std::env::var("PLATE_N").ok().and_then(|v| v.parse().ok()).map_or(vec![256, 512], |n| vec![n]);
+    for n in sizes {
+        let p = PlateParams { n, parallel: false, ..PlateParams::default() };
+        let spec = ResidualStrainSpec::Disc { radius: 0.35 * n as f64, edge: 3.0, strain: 0.06 };
+        let mut s = PlateScene::new(&p, spec, 1).unwrap();
+        s.run(5).unwrap();
+        let m = s.material().clone();
+        let mut state = s.state().clone();
+        let mut r = reference::ReferenceSolver::new(&p, &m);
+        r.refresh(&p, &state, &m);
+        let (mut tf, mut tr) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..7 {
+            tf = tf.min(best_ms(1, 10, || s.step().unwrap()));
+            tr = tr.min(best_ms(1, 10, || r.step(&p, &mut state, &m).unwrap()));
+        }
+        println!("n {n}: fused {tf:.3} ms, reference {tr:.3} ms per step (best batch), ratio {:.2}", tr / tf);
+    }
+}

@@ -85,12 +85,12 @@ pub struct PlateParams {
     /// Amplitude (RMS, length unit) of the white-noise initial deflection.
     /// Default 1e-3.
     pub noise: f64,
-    /// Use the rayon pool for the FFTs (rows, columns, transposes). Default
-    /// false: on the 2-core machines this runs on, the pool measured slower
-    /// than one thread at 256² (6.3 against 3.5 ms per step) and no faster
-    /// at 512² within the noise (25 against 22–28 ms; `cargo bench --bench
-    /// plate`), since each transform is short and memory-bound and the
-    /// second core is usually busy. Worth trying on more cores at ≥ 512².
+    /// Use the rayon pool for the step's two passes (blocks of spectrum
+    /// rows, runs of grid rows; at most 8 threads) and the set-up FFTs.
+    /// Default false: on the 2-core machines this runs on, the second core
+    /// is usually busy and the step is bound by memory bandwidth (see the
+    /// README's "Plate step" for the measured numbers). Worth trying on
+    /// more cores at ≥ 512².
     pub parallel: bool,
 }
 

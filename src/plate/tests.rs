@@ -463,7 +463,7 @@ fn every_term_scene(n: usize, parallel: bool) -> PlateScene {
 
 #[test]
 fn fused_step_equals_unfused_reference() {
-    for (n, parallel) in [(40, false), (40, true), (64, false)] {
+    for (n, parallel) in [(40, false), (40, true), (70, true), (64, false)] {
         let mut s = every_term_scene(n, parallel);
         assert!(s.stages().contains(&Stage::BendingRemainder) && s.stages().contains(&Stage::GrowthMoment));
         let (p, m) = (s.params().clone(), s.material().clone());

@@ -301,6 +301,18 @@ impl Model for PlateModel {
 mod tests {
     use super::*;
 
+    /// The image logged at `path` in a frame, and its colour range.
+    fn image<'a>(items: &'a [Item], path: &str) -> (&'a Field2, [f64; 2]) {
+        for i in items {
+            if let Item::Image { path: p, field, range, .. } = i
+                && p == path
+            {
+                return (field, *range);
+            }
+        }
+        panic!("no image {path}")
+    }
+
     /// A uniform film under a uniform equibiaxial residual strain, no
     /// noise: ξ stays 0 and ∇·σ = 0, so u stays 0 and the total strain is
     /// ε⁰ = −σ₀(1−ν)/E exactly, the stress −σ₀ on the diagonal.
@@ -328,11 +340,7 @@ mod tests {
             let items = m.frame();
             let mut ranges = Vec::new();
             for ((_, path, _), w) in IN_PLANE.iter().zip(want) {
-                let Some(Item::Image { field, range, .. }) =
-                    items.iter().find(|i| matches!(i, Item::Image { path: p, .. } if p == path))
-                else {
-                    panic!("no image {path}")
-                };
+                let (field, range) = image(&items, path);
                 assert_eq!((field.nx, field.ny), (32, 32), "{path}");
                 assert_eq!(range[0], -range[1], "{path}: symmetric");
                 let err = field.data.iter().map(|v| (v - w).abs()).fold(0.0, f64::max);
@@ -376,11 +384,7 @@ mod tests {
             }
             let items = m.frame();
             for (k, (_, path, _)) in IN_PLANE.iter().enumerate() {
-                let Some(Item::Image { field, range, .. }) =
-                    items.iter().find(|i| matches!(i, Item::Image { path: p, .. } if p == path))
-                else {
-                    panic!("no image {path}")
-                };
+                let (field, range) = image(&items, path);
                 let out = field.data.iter().filter(|v| v.abs() > range[1]).count();
                 assert!(out as f64 <= 0.005 * field.data.len() as f64, "frame {frame} {path}: {out} saturated");
                 assert!(range[1] >= last[k], "{path}: the range narrowed");

@@ -146,6 +146,20 @@ impl RunResult {
     pub fn label(&self) -> String {
         self.combo.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ")
     }
+
+    /// As [`Self::label`] with each key cut to its last component
+    /// (`rod.initial.direction` → `direction`) when those stay distinct,
+    /// for plot legends and series names.
+    pub fn short_label(&self) -> String {
+        let last: Vec<&str> = self.combo.iter().map(|(k, _)| k.rsplit('.').next().unwrap_or(k)).collect();
+        let distinct = last.iter().enumerate().all(|(i, a)| !last[..i].contains(a));
+        self.combo
+            .iter()
+            .zip(&last)
+            .map(|((k, v), s)| format!("{}={v}", if distinct { s } else { k.as_str() }))
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
 }
 
 impl SweepSpec {
@@ -317,6 +331,24 @@ mod tests {
         for bad in ["flow.eta", "=1,2", "flow.eta=1,,2", "flow.eta=1,", "x=[1,2", "x=\"a"] {
             assert!(Axis::parse(bad).is_err(), "{bad:?} should be rejected");
         }
+    }
+
+    #[test]
+    fn short_labels_keep_the_last_key_component_unless_two_collide() {
+        let run = |combo: &[(&str, &str)]| RunResult {
+            index: 0,
+            combo: combo.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect(),
+            summary: Map::new(),
+            samples: Vec::new(),
+            available: Vec::new(),
+            error: None,
+            wall_s: 0.0,
+        };
+        let r = run(&[("rod.length", "13.5"), ("rod.initial.direction", "[0,1,0]")]);
+        assert_eq!(r.short_label(), "length=13.5 direction=[0,1,0]");
+        assert_eq!(r.label(), "rod.length=13.5 rod.initial.direction=[0,1,0]");
+        let clash = run(&[("rod.length", "1"), ("channel.length", "2")]);
+        assert_eq!(clash.short_label(), clash.label());
     }
 
     #[test]

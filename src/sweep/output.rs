@@ -145,7 +145,7 @@ pub fn plot_metric(runs: &[RunResult], metric: &str, path: &Path) -> Result<(), 
                 .filter_map(|s| s.values.iter().find(|(n, _)| n == metric).map(|(_, v)| (s.time, *v)))
                 .filter(|(t, v)| t.is_finite() && v.is_finite())
                 .collect();
-            (r.label(), pts)
+            (r.short_label(), pts)
         })
         .collect();
     let all: Vec<(f64, f64)> = series.iter().flat_map(|(_, p)| p.iter().copied()).collect();
@@ -205,7 +205,7 @@ pub fn log_rerun(title: &str, runs: &[RunResult], table: &str, path: &Path) -> R
             rec.log_static(
                 format!("sweep/{}/{run}", slug(&m)),
                 &rerun::SeriesLines::new()
-                    .with_names([r.label()])
+                    .with_names([r.short_label()])
                     .with_colors([rerun::Color::from_rgb(color.0, color.1, color.2)]),
             )
             .map_err(e)?;

@@ -192,7 +192,7 @@ fn neighbours(c: &Colony, b: usize, moves: &[Move]) -> ([(u32, u32); 10], usize)
 }
 
 /// Scratch for the rules (no allocation per division).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct Automaton {
     /// Lattice moves of the pushes.
     moves: &'static [Move],
@@ -221,19 +221,7 @@ impl Automaton {
     /// Scratch sized for `colony`, pushing along `paths`.
     pub fn new(colony: &Colony, paths: PushPaths) -> Self {
         let n = colony.state.len();
-        Self {
-            moves: moves(paths),
-            dist: vec![FAR; n],
-            built_for: None,
-            mark: vec![0; n],
-            generation: 0,
-            affected: Vec::new(),
-            queue: BucketQueue::default(),
-            seeds: Vec::new(),
-            path: Vec::new(),
-            order: Vec::new(),
-            list: Vec::new(),
-        }
+        Self { moves: moves(paths), dist: vec![FAR; n], mark: vec![0; n], ..Self::default() }
     }
 
     /// Reabsorption: each dead cell with ≥ `m` live face neighbours becomes a
@@ -553,20 +541,8 @@ impl Automaton {
     }
 }
 
-const DIRS: [(i32, i32, i32); 6] = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)];
-
 /// Live cells among the six face neighbours of biofilm tile `b`.
 pub fn live_neighbours(c: &Colony, b: usize) -> usize {
-    let (i, j, k) = c.coords(b);
-    let mut n = 0;
-    for (di, dj, dk) in DIRS {
-        let (ni, nj, nk) = (i as i64 + di as i64, j as i64 + dj as i64, k as i64 + dk as i64);
-        if ni < 0 || nj < 0 || nk < 0 || ni >= c.nx as i64 || nj >= c.ny as i64 || nk >= c.nz as i64 {
-            continue;
-        }
-        if c.state[c.idx(ni as usize, nj as usize, nk as usize)] == CellState::Alive {
-            n += 1;
-        }
-    }
-    n
+    let (nb, m) = neighbours(c, b, &FACE_MOVES);
+    nb[..m].iter().filter(|&&(y, _)| c.state[y as usize] == CellState::Alive).count()
 }

@@ -301,6 +301,12 @@ impl Model for PlateModel {
 mod tests {
     use super::*;
 
+    /// The bundled `preset` with `sets` applied, built.
+    fn model(preset: &str, sets: &[&str]) -> PlateModel {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        PlateModel::build(&crate::preset::load(preset, &sets).unwrap()).unwrap()
+    }
+
     /// The image logged at `path` in a frame, and its colour range.
     fn image<'a>(items: &'a [Item], path: &str) -> (&'a Field2, [f64; 2]) {
         for i in items {
@@ -318,17 +324,13 @@ mod tests {
     /// ε⁰ = −σ₀(1−ν)/E exactly, the stress −σ₀ on the diagonal.
     #[test]
     fn in_plane_images_have_grid_shape_fixed_ranges_and_the_applied_strain() {
-        let sets: Vec<String> = [
+        let sets = [
             "plate.n=32",
             "plate.noise=0",
             "plate.layout={ kind = \"uniform\" }",
             "residual={ kind = \"equibiaxial\", sigma0 = 0.02 }",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        let scene = crate::preset::load("wrinkles_uniform", &sets).unwrap();
-        let mut m = PlateModel::build(&scene).unwrap();
+        ];
+        let mut m = model("wrinkles_uniform", &sets);
         let (e, nu) = (m.plate.params().young, m.plate.params().poisson);
         let eps = -0.02 * (1.0 - nu) / e;
         let want = [eps, eps, 0.0, -0.02, -0.02, 0.0];
@@ -363,19 +365,15 @@ mod tests {
     /// frames left most of the colony saturated).
     #[test]
     fn coupled_in_plane_images_never_saturate_the_colony() {
-        let sets: Vec<String> = [
+        let sets = [
             "plate.n=64",
             "cells.nx=64",
             "cells.ny=64",
             "plate.layout={ kind = \"disc\", radius = 30.0, edge = 3.0 }",
             "cells.inoculum.radius=8.0",
             "coupling.plate_steps=20",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        let scene = crate::preset::load("wrinkles_growth", &sets).unwrap();
-        let mut m = PlateModel::build(&scene).unwrap();
+        ];
+        let mut m = model("wrinkles_growth", &sets);
         let mut widened = false;
         let mut last = [0.0; 6];
         for frame in 0..8 {

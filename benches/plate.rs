@@ -4,7 +4,11 @@
 //! A compressed disc (residual strain 0.06, radius 0.35 N) on an N² grid,
 //! default film and substrate, after 5 warm-up steps; uniform modulus and a
 //! soft corona (which adds the stabilised bending-remainder stage), serial
-//! and on the rayon pool. Criterion reports time per step.
+//! and on the rayon pool. Criterion reports time per step: `…/lean` steps
+//! advance the spectra only (what a run does between observations, see
+//! `PlateScene::step_spectra`), the others also write the real-space
+//! fields. `tools/plate_bench.sh` runs the numpy reference of the same
+//! scheme first, for a ratio measured on the same machine.
 
 use biofilm::plate::{FilmLayout, PlateParams, PlateScene, ResidualStrainSpec};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -34,7 +38,10 @@ fn plate(c: &mut Criterion) {
                 if corona { "corona" } else { "uniform" },
                 if parallel { "parallel" } else { "serial" }
             );
-            g.bench_function(BenchmarkId::from_parameter(id), |b| b.iter(|| s.step().expect("step")));
+            g.bench_function(BenchmarkId::from_parameter(&id), |b| b.iter(|| s.step().expect("step")));
+            g.bench_function(BenchmarkId::from_parameter(format!("{id}/lean")), |b| {
+                b.iter(|| s.step_spectra().expect("step"))
+            });
         }
     }
     g.finish();

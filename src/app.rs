@@ -505,10 +505,10 @@ fn run(args: RunArgs) -> Result<()> {
         eprintln!("{}", crate::keys::HELP);
     }
     let mut display = crate::progress::Display::new(progress, scene.preset.steps, scene.preset.dt);
-    let (model, outcome) = sim::run(model, logger, cfg, ctl_rx, |p| display.update(p));
+    let (mut model, outcome) = sim::run(model, logger, cfg, ctl_rx, |p| display.update(p));
     drop(keys);
     display.finish();
-    let summary = summary(&scene, model.as_ref(), &outcome, &sinks);
+    let summary = summary(&scene, model.as_mut(), &outcome, &sinks);
     if let Some(p) = &args.summary {
         let text = serde_json::to_string_pretty(&summary).context("encoding the summary")?;
         std::fs::write(p, text + "\n").with_context(|| format!("writing {}", p.display()))?;
@@ -548,7 +548,7 @@ fn install_signal_handler(stop: Arc<AtomicBool>) {
 }
 
 /// The `--summary` document: common keys (DESIGN.md §2) plus the scene's.
-pub fn summary(scene: &Scene, model: &dyn sim::Model, o: &RunOutcome, sinks: &Sinks) -> Value {
+pub fn summary(scene: &Scene, model: &mut dyn sim::Model, o: &RunOutcome, sinks: &Sinks) -> Value {
     let mut m = model.summary();
     let wall = o.wall.as_secs_f64();
     m.insert("preset".into(), json!(scene.name));

@@ -25,7 +25,7 @@ fn num(m: &serde_json::Map<String, Value>, key: &str) -> f64 {
 
 #[test]
 fn the_colony_compresses_and_wrinkles_the_film_radially_and_the_wrinkles_branch() {
-    let m = run(&[]);
+    let mut m = run(&[]);
     let s = m.summary();
     // Per-cell growth vector, differenced within the colony: ε⁰_xx < 0
     // everywhere on the footprint (per tile it reaches +0.74 at the front).
@@ -58,7 +58,7 @@ fn the_colony_compresses_and_wrinkles_the_film_radially_and_the_wrinkles_branch(
 #[test]
 fn without_the_automatons_strain_the_film_stays_flat() {
     // The control: the same colony, footprint and film with ε⁰ scaled to 0.
-    let m = run(&["coupling.strain_scale=0.0"]);
+    let mut m = run(&["coupling.strain_scale=0.0"]);
     let range = num(&m.summary(), "height_range");
     assert!(range < 0.05, "height range {range} dx with no residual strain");
 }

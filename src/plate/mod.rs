@@ -104,6 +104,9 @@ pub struct PlateScene {
     core: Vec<bool>,
     corona: Vec<bool>,
     pattern_radius: f64,
+    /// The real-space fields (`state.xi`, the solver's derived fields)
+    /// describe an earlier state than the spectra (after lean steps).
+    stale: bool,
 }
 
 fn check_field(what: &'static str, f: &Field2, n: usize) -> Result<(), PlateError> {
@@ -154,27 +157,60 @@ impl PlateScene {
         solver.analyse_xi(&mut state);
         solver.refresh(params, &mut state, &material);
         let (core, corona) = metrics::core_corona(&material);
-        let mut s = Self { params: params.clone(), state, material, solver, core, corona, pattern_radius: 0.0 };
+        let mut s =
+            Self { params: params.clone(), state, material, solver, core, corona, pattern_radius: 0.0, stale: false };
         s.pattern_radius = s.estimate_pattern_radius();
         Ok(s)
     }
 
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), PlateError> {
-        self.solver.step(&self.params, &mut self.state, &self.material).map_err(|e| PlateError::NonFinite {
+        self.advance(true)
+    }
+
+    /// Advances `steps` time steps. Only the last one writes the real-space
+    /// fields (deflection, strain, stress), which no step reads: the others
+    /// advance the spectra alone.
+    pub fn run(&mut self, steps: usize) -> Result<(), PlateError> {
+        for k in 0..steps {
+            self.advance(k + 1 == steps)?;
+        }
+        Ok(())
+    }
+
+    /// Advances one time step without writing the real-space fields: until
+    /// [`Self::sync_fields`], [`Self::state`]'s `xi`, the metrics and the
+    /// images describe the last state that stored them (see
+    /// [`Self::fields_current`]). For drivers that read the fields less
+    /// often than they step (about 10% faster at 256²).
+    pub fn step_spectra(&mut self) -> Result<(), PlateError> {
+        self.advance(false)
+    }
+
+    /// Writes the real-space fields of the current state if lean steps
+    /// left them behind (costs about one step).
+    pub fn sync_fields(&mut self) {
+        if self.stale {
+            self.solver.synthesise(&self.params, &mut self.state, &self.material);
+            self.stale = false;
+        }
+    }
+
+    /// True when the real-space fields describe the current state.
+    pub fn fields_current(&self) -> bool {
+        !self.stale
+    }
+
+    fn advance(&mut self, store: bool) -> Result<(), PlateError> {
+        let r = self.solver.step(&self.params, &mut self.state, &self.material, store);
+        // A failed step located the bad cell in freshly written fields.
+        self.stale = !store && r.is_ok();
+        r.map_err(|e| PlateError::NonFinite {
             step: self.state.step + 1,
             quantity: e.quantity,
             i: e.cell.0,
             j: e.cell.1,
         })
-    }
-
-    /// Advances `steps` time steps.
-    pub fn run(&mut self, steps: usize) -> Result<(), PlateError> {
-        for _ in 0..steps {
-            self.step()?;
-        }
-        Ok(())
     }
 
     /// Simulated time.
@@ -192,7 +228,8 @@ impl PlateScene {
         &self.params
     }
 
-    /// State (plain data).
+    /// State (plain data; its real-space `xi` lags the spectra after
+    /// [`Self::step_spectra`] until [`Self::sync_fields`]).
     pub fn state(&self) -> &PlateState {
         &self.state
     }
@@ -274,6 +311,7 @@ impl PlateScene {
         self.state.xi.data.copy_from_slice(&xi.data);
         self.solver.analyse_xi(&mut self.state);
         self.solver.refresh(&self.params, &mut self.state, &self.material);
+        self.stale = false;
         Ok(())
     }
 

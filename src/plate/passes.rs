@@ -57,7 +57,7 @@ pub const MAX_FIELDS: usize = 9;
 const MAX_LANES: usize = 8;
 
 /// Number of real grid rows of caller scratch per lane.
-pub const REAL_ROWS: usize = 5;
+pub const REAL_ROWS: usize = 11;
 
 /// Per-thread scratch.
 #[derive(Debug)]

@@ -25,8 +25,10 @@
 //! First derivatives use `i k` with the Nyquist wavenumber set to zero (so
 //! real fields stay real); `k⁴` in the implicit bending uses the full `|k|`.
 //! The in-plane displacement and the deflection are advanced from the same
-//! stress (Jacobi coupling); the stress and strain fields are recomputed at
-//! the end of each step, so they always describe the current state.
+//! stress (Jacobi coupling). The real-space deflection, strain and stress
+//! are outputs, not inputs, of a step: a step with `store` writes them for
+//! the new state, a lean step does not (the step only needs the spectra),
+//! and [`SpectralSolver::synthesise`] writes them on demand.
 //!
 //! The step runs as two fused passes ([`super::passes`]): the *column pass*
 //! takes every analysed field (`σ`, `q = σ·∇ξ`, and the bending moments of
@@ -227,6 +229,8 @@ impl RowStats {
 /// The real fields the row pass writes, for a run of grid rows.
 struct RowFields<'a> {
     n: usize,
+    /// Grid rows of the view.
+    rows: usize,
     /// Empty when `ξ` is not synthesised (a refresh keeps the given `ξ`).
     xi: &'a mut [f64],
     exx: &'a mut [f64],
@@ -246,7 +250,7 @@ fn cut(s: &mut [f64], at: usize) -> (&mut [f64], &mut [f64]) {
 
 impl RowSplit for RowFields<'_> {
     fn rows(&self) -> usize {
-        self.exx.len() / self.n
+        self.rows
     }
 
     fn split_at(self, at: usize) -> (Self, Self) {
@@ -259,11 +263,13 @@ impl RowSplit for RowFields<'_> {
         let (syy0, syy1) = cut(self.syy, k);
         let (sxy0, sxy1) = cut(self.sxy, k);
         let (lap0, lap1) = cut(self.lap, k);
-        let n = self.n;
-        (
-            RowFields { n, xi: xi0, exx: exx0, eyy: eyy0, exy: exy0, sxx: sxx0, syy: syy0, sxy: sxy0, lap: lap0 },
-            RowFields { n, xi: xi1, exx: exx1, eyy: eyy1, exy: exy1, sxx: sxx1, syy: syy1, sxy: sxy1, lap: lap1 },
-        )
+        let (n, rows) = (self.n, self.rows);
+        #[rustfmt::skip]
+        let halves = (
+            RowFields { n, rows: at, xi: xi0, exx: exx0, eyy: eyy0, exy: exy0, sxx: sxx0, syy: syy0, sxy: sxy0, lap: lap0 },
+            RowFields { n, rows: rows - at, xi: xi1, exx: exx1, eyy: eyy1, exy: exy1, sxx: sxx1, syy: syy1, sxy: sxy1, lap: lap1 },
+        );
+        halves
     }
 }
 
@@ -439,13 +445,24 @@ impl SpectralSolver {
     /// spectra out mutably; without advancing it only reads them).
     pub fn refresh(&mut self, params: &PlateParams, state: &mut PlateState, material: &Material) {
         self.column_pass(false, [&mut state.xi_hat, &mut state.ux_hat, &mut state.uy_hat]);
-        let stats = self.row_pass(params, None, material);
+        let stats = self.row_pass(params, None, material, true);
         self.stab = self.stress_stab * stats.s1_max;
         self.sums = stats.sums;
     }
 
-    /// Advances `state` by one step of `dt`.
-    pub fn step(&mut self, params: &PlateParams, state: &mut PlateState, material: &Material) -> Result<(), NonFinite> {
+    /// Advances `state` by one step of `dt`. With `store`, the step also
+    /// writes the real-space deflection `state.xi` and the [`Derived`]
+    /// fields of the new state; without, it only advances the spectra (the
+    /// step itself needs no real-space field), and `state.xi` and
+    /// [`Self::derived`] keep describing the last stored state. A driver
+    /// stores on the steps whose fields someone reads.
+    pub fn step(
+        &mut self,
+        params: &PlateParams,
+        state: &mut PlateState,
+        material: &Material,
+        store: bool,
+    ) -> Result<(), NonFinite> {
         for si in 0..self.stages.len() {
             match self.stages[si] {
                 Stage::ColumnPass => {
@@ -454,16 +471,30 @@ impl SpectralSolver {
                 // Terms of the passes (see their docs).
                 Stage::BendingRemainder | Stage::GrowthMoment => {}
                 Stage::RowPass => {
-                    let stats = self.row_pass(params, Some(&mut state.xi), material);
+                    let stats = self.row_pass(params, store.then_some(&mut state.xi), material, store);
                     self.stab = self.stress_stab * stats.s1_max;
                     self.sums = stats.sums;
                 }
-                Stage::FiniteCheck => self.finite_check(state)?,
+                Stage::FiniteCheck => {
+                    if self.sums.iter().any(|s| !s.is_finite()) && !store {
+                        // Locate the cell in the stored fields of this state.
+                        self.synthesise(params, state, material);
+                    }
+                    self.finite_check(state)?
+                }
             }
         }
         state.step += 1;
         state.time += self.scheme.dt;
         Ok(())
+    }
+
+    /// Writes `state.xi` and the derived fields of `state` from its spectra
+    /// (what a step with `store` writes), without advancing it.
+    pub fn synthesise(&mut self, params: &PlateParams, state: &mut PlateState, material: &Material) {
+        self.column_pass(false, [&mut state.xi_hat, &mut state.ux_hat, &mut state.uy_hat]);
+        let stats = self.row_pass(params, Some(&mut state.xi), material, true);
+        self.stab = self.stress_stab * stats.s1_max;
     }
 
     /// [`Stage::ColumnPass`]: with `advance`, the implicit updates of
@@ -475,21 +506,33 @@ impl SpectralSolver {
     }
 
     /// [`Stage::RowPass`]: synthesised rows, strain, stress, flux and the
-    /// analysed rows of the next step. `xi` is `None` in a refresh.
-    fn row_pass(&mut self, params: &PlateParams, xi: Option<&mut Field2>, material: &Material) -> RowStats {
+    /// analysed rows of the next step. `xi` is `None` in a refresh (which
+    /// keeps the given `ξ`) and in a step that does not store; with
+    /// `store`, the derived fields are written.
+    fn row_pass(
+        &mut self,
+        params: &PlateParams,
+        xi: Option<&mut Field2>,
+        material: &Material,
+        store: bool,
+    ) -> RowStats {
         let k = &self.scheme;
-        let lap = self.scheme.bending || self.scheme.moment_hat.is_some();
+        let lap = store && (self.scheme.bending || self.scheme.moment_hat.is_some());
         let with_xi = xi.is_some();
         let d = &mut self.derived;
+        fn field(f: &mut Field2, store: bool) -> &mut [f64] {
+            if store { &mut f.data[..] } else { &mut [][..] }
+        }
         let view = RowFields {
             n: k.n,
+            rows: k.n,
             xi: xi.map_or(&mut [][..], |f| &mut f.data[..]),
-            exx: &mut d.exx.data,
-            eyy: &mut d.eyy.data,
-            exy: &mut d.exy.data,
-            sxx: &mut d.sxx.data,
-            syy: &mut d.syy.data,
-            sxy: &mut d.sxy.data,
+            exx: field(&mut d.exx, store),
+            eyy: field(&mut d.eyy, store),
+            exy: field(&mut d.exy, store),
+            sxx: field(&mut d.sxx, store),
+            syy: field(&mut d.syy, store),
+            sxy: field(&mut d.sxy, store),
             lap: if lap { &mut d.lap.data } else { &mut [][..] },
         };
         let consts = RowConsts {
@@ -501,6 +544,7 @@ impl SpectralSolver {
             bending: k.bending,
             lap_only: !k.bending && lap,
             with_xi,
+            store,
         };
         self.passes.row_pass(view, &|v, g, scratch| consts.row(v, g, scratch, material), &RowStats::join)
     }
@@ -639,6 +683,9 @@ struct RowConsts<'a> {
     bending: bool,
     lap_only: bool,
     with_xi: bool,
+    /// Write the strain, stress and `Δξ` rows to the derived fields (else
+    /// they live in scratch rows only).
+    store: bool,
 }
 
 impl RowConsts<'_> {
@@ -661,15 +708,21 @@ impl RowConsts<'_> {
             g.synthesise(synth::XI, None, &mut v.xi[r.clone()]);
             stats.sums[0] = sum(&v.xi[r.clone()]);
         }
-        let [gx, gy, qx, qy, s1] = scratch;
+        let [gx, gy, qx, qy, s1, ax, ay, axy, bx, by, bxy] = scratch;
         let (gx, gy, qx, qy, s1) = (&mut gx[..n], &mut gy[..n], &mut qx[..n], &mut qy[..n], &mut s1[..n]);
-        let (exx, eyy, exy) = (&mut v.exx[r.clone()][..n], &mut v.eyy[r.clone()][..n], &mut v.exy[r.clone()][..n]);
+        // Strain and stress rows: the derived fields' or scratch.
+        let at = if self.store { Some(r.clone()) } else { None };
+        let (exx, eyy, exy) = (row_of(v.exx, ax, &at, n), row_of(v.eyy, ay, &at, n), row_of(v.exy, axy, &at, n));
+        let (sxx, syy, sxy) = (row_of(v.sxx, bx, &at, n), row_of(v.syy, by, &at, n), row_of(v.sxy, bxy, &at, n));
         g.synthesise(synth::XI, Some(self.kdx), gx);
         g.synthesise(synth::GY, None, gy);
         g.synthesise(synth::UXX, None, exx);
         g.synthesise(synth::UYY, None, eyy);
         g.synthesise(synth::UXY, None, exy);
-        let (sxx, syy, sxy) = (&mut v.sxx[r.clone()][..n], &mut v.syy[r.clone()][..n], &mut v.sxy[r.clone()][..n]);
+        if !self.with_xi {
+            // A NaN anywhere in ξ̂ reaches every entry of ∇ξ.
+            stats.sums[0] = sum(gx) + sum(gy);
+        }
         let res = &material.residual;
         let (rxx, ryy, rxy) =
             (&res.xx.data[gr.clone()][..n], &res.yy.data[gr.clone()][..n], &res.xy.data[gr.clone()][..n]);
@@ -712,7 +765,7 @@ impl RowConsts<'_> {
             g.synthesise(synth::XXX, None, xx);
             g.synthesise(synth::XYY, None, yy);
             g.synthesise(synth::XXY, None, xy);
-            let lap = &mut v.lap[r][..n];
+            let lap = row_of(v.lap, ax, &at, n);
             let young = &material.young.data[g.y * n..(g.y + 1) * n][..n];
             for k in 0..n {
                 let d = self.dfac * young[k];
@@ -727,6 +780,16 @@ impl RowConsts<'_> {
             g.analyse_in_place(analysed::MXY, xy);
         }
         stats
+    }
+}
+
+/// Row `at` of the derived field `f`, or the scratch row `tmp` when the
+/// step does not store (`at` is `None`); `n` long, so that loops over it
+/// drop bounds checks.
+fn row_of<'a>(f: &'a mut [f64], tmp: &'a mut [f64], at: &Option<std::ops::Range<usize>>, n: usize) -> &'a mut [f64] {
+    match at {
+        Some(r) => &mut f[r.clone()][..n],
+        None => &mut tmp[..n],
     }
 }
 

@@ -331,8 +331,19 @@ fn errors_name_the_key_and_cell() {
     let p = PlateParams { dt: 1e6, stress_stab: 0.0, ..base(16) };
     let mut s = PlateScene::new(&p, ResidualStrainSpec::Equibiaxial { sigma0: -0.5 }, 0).unwrap();
     s.set_deflection(&mode(16, 3, 1, 1e-3)).unwrap();
+    // `run` stores only on its last step: the lean steps must still catch
+    // the divergence and locate a non-finite cell.
     let err = s.run(200).unwrap_err();
     assert!(matches!(err, PlateError::NonFinite { step, .. } if step > 0 && step <= 200), "{err}");
+    let PlateError::NonFinite { quantity, i, j, .. } = err else { unreachable!() };
+    let d = &s.solver.derived;
+    let field = match quantity {
+        "xi" => &s.state.xi,
+        "stress_xx" => &d.sxx,
+        "stress_yy" => &d.syy,
+        _ => &d.sxy,
+    };
+    assert!(!field.get(i, j).is_finite(), "{quantity} at ({i}, {j}) is {}", field.get(i, j));
 }
 
 #[test]
@@ -423,6 +434,36 @@ fn step_loop() {
     }
 }
 
+/// Steps that store the real-space fields against steps that do not, in
+/// one process, interleaved batch by batch (grid from `PLATE_N`).
+#[test]
+#[ignore]
+fn store_ab_timing() {
+    let n = std::env::var("PLATE_N").ok().and_then(|v| v.parse().ok()).unwrap_or(256);
+    let parallel = std::env::var("PLATE_PARALLEL").is_ok();
+    let p = PlateParams { n, parallel, ..PlateParams::default() };
+    let spec = ResidualStrainSpec::Disc { radius: 0.35 * n as f64, edge: 3.0, strain: 0.06 };
+    let mut s = PlateScene::new(&p, spec, 1).unwrap();
+    s.run(5).unwrap();
+    let mut t = [Vec::new(), Vec::new()];
+    for _ in 0..30 {
+        t[0].push(best_ms(1, 10, || s.step().unwrap()));
+        t[1].push(best_ms(1, 1, || s.run(10).unwrap()) / 10.0);
+    }
+    for times in &mut t {
+        times.sort_by(f64::total_cmp);
+    }
+    let (full, lean) = (&t[0], &t[1]);
+    println!(
+        "n {n}: storing min {:.3} median {:.3} ms; lean min {:.3} median {:.3} ms; ratio of medians {:.3}",
+        full[0],
+        full[15],
+        lean[0],
+        lean[15],
+        full[15] / lean[15]
+    );
+}
+
 /// Largest `|a − b|` over `max |b|` (0 for two zero fields).
 fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
     let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -492,6 +533,44 @@ fn fused_step_equals_unfused_reference() {
             }
         }
         assert!(s.state().xi.rms() > 0.1 && s.solver.derived.sxx.rms() > 1e-3, "the test state is nonlinear");
+    }
+}
+
+/// The steps of `run` that do not store advance the spectra exactly as
+/// storing steps do, leave the real-space fields alone, and the last step
+/// of `run` leaves every field as a storing step would.
+#[test]
+fn lean_steps_advance_exactly_as_storing_steps() {
+    let p = PlateParams { noise: 1e-3, ..base(48) };
+    let uniform = PlateScene::new(&p, ResidualStrainSpec::Equibiaxial { sigma0: 0.1 }, 3).unwrap();
+    for mut a in [every_term_scene(40, false), uniform] {
+        let mut b = PlateScene::new(a.params(), a.material().residual.clone(), 0).unwrap();
+        b.material = a.material.clone();
+        b.solver = SpectralSolver::new(&a.params, &a.material);
+        b.state = a.state.clone();
+        b.solver.refresh(&a.params, &mut b.state, &a.material);
+        let before = b.state.xi.clone();
+        let sxx = b.solver.derived.sxx.clone();
+        b.solver.step(&a.params, &mut b.state, &a.material, false).unwrap();
+        // (Plain asserts: a failing field comparison would print the grid.)
+        assert!(b.state.xi == before, "a lean step leaves xi alone");
+        assert!(b.solver.derived.sxx == sxx, "a lean step leaves the stress alone");
+        assert!(b.state.xi_hat != a.state.xi_hat, "but advances the spectra");
+        a.step().unwrap();
+        for _ in 0..5 {
+            a.step().unwrap();
+        }
+        b.run(5).unwrap();
+        let (sa, sb) = (&a.state, &b.state);
+        assert!(sa.xi_hat == sb.xi_hat && sa.ux_hat == sb.ux_hat && sa.uy_hat == sb.uy_hat, "same spectra");
+        assert!(sa.xi == sb.xi, "same deflection");
+        let (da, db) = (&a.solver.derived, &b.solver.derived);
+        let pairs = [("exx", &da.exx, &db.exx), ("eyy", &da.eyy, &db.eyy), ("exy", &da.exy, &db.exy)];
+        let more = [("sxx", &da.sxx, &db.sxx), ("syy", &da.syy, &db.syy), ("sxy", &da.sxy, &db.sxy)];
+        for (what, x, y) in pairs.into_iter().chain(more) {
+            assert!(x == y, "{what} differs");
+        }
+        assert!(!a.solver.needs_lap() || da.lap == db.lap, "lap differs");
     }
 }
 

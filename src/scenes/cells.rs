@@ -201,7 +201,7 @@ impl Model for CellsModel {
         }
     }
 
-    fn summary(&self) -> Map<String, Value> {
+    fn summary(&mut self) -> Map<String, Value> {
         let mut m = Map::new();
         let cells = self.cells.summary();
         for (k, v) in &cells {
@@ -223,7 +223,7 @@ impl Model for CellsModel {
         m
     }
 
-    fn status(&self) -> Vec<(&'static str, f64)> {
+    fn status(&mut self) -> Vec<(&'static str, f64)> {
         let m = self.cells.metrics();
         vec![("alive", metric(&m, "alive")), ("radius", metric(&m, "radius"))]
     }

@@ -160,7 +160,9 @@ impl Model for PlateModel {
             c.step()?;
             self.couple()?;
         }
-        self.plate.step().map_err(sim_error)?;
+        // The real-space fields are written when an observer asks (`frame`,
+        // `summary`, `status`), not every step.
+        self.plate.step_spectra().map_err(sim_error)?;
         self.steps += 1;
         Ok(())
     }
@@ -180,6 +182,7 @@ impl Model for PlateModel {
     }
 
     fn frame(&mut self) -> Vec<Item> {
+        self.plate.sync_fields();
         let mut items = Vec::new();
         if let Some(xi) = self.field("xi") {
             let r = abs_max(xi, 1e-12);
@@ -264,7 +267,8 @@ impl Model for PlateModel {
         }
     }
 
-    fn summary(&self) -> Map<String, Value> {
+    fn summary(&mut self) -> Map<String, Value> {
+        self.plate.sync_fields();
         let mut m = Map::new();
         let plate = self.plate.summary();
         for (k, v) in &plate {
@@ -283,7 +287,7 @@ impl Model for PlateModel {
         m.insert("core_rms_height".into(), json!(core));
         m.insert("corona_rms_height".into(), json!(corona));
         m.insert("groups".into(), json!(format!("{:?}", self.plate.groups())));
-        if let Some(c) = &self.cells {
+        if let Some(c) = &mut self.cells {
             for (k, v) in c.summary() {
                 m.insert(format!("cells_{k}").replace("cells_cells_", "cells_"), v);
             }
@@ -291,7 +295,8 @@ impl Model for PlateModel {
         m
     }
 
-    fn status(&self) -> Vec<(&'static str, f64)> {
+    fn status(&mut self) -> Vec<(&'static str, f64)> {
+        self.plate.sync_fields();
         let m = self.plate.metrics();
         vec![("max|ξ|", metric(&m, "max_abs_xi")), ("λ", metric(&m, "dominant_wavelength"))]
     }

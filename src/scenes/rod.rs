@@ -622,7 +622,7 @@ impl Model for RodScene {
         }
     }
 
-    fn summary(&self) -> Map<String, Value> {
+    fn summary(&mut self) -> Map<String, Value> {
         let mut m = Map::new();
         for (k, v) in self.metrics() {
             m.insert(k.into(), json!(v));
@@ -660,7 +660,7 @@ impl Model for RodScene {
         m
     }
 
-    fn status(&self) -> Vec<(&'static str, f64)> {
+    fn status(&mut self) -> Vec<(&'static str, f64)> {
         let e = self.pipe.energies();
         vec![("E", e.total()), ("residual", self.pipe.world.projection.residual)]
     }

@@ -49,7 +49,9 @@ impl fmt::Display for Diverged {
 
 /// A runnable scene.
 pub trait Model: Send {
-    /// Advances one time step.
+    /// Advances one time step. A model may leave out of the step what only
+    /// observers read (the plate's real-space fields); the readers below
+    /// take `&mut self` so that they can bring it up to date first.
     fn step(&mut self) -> Result<(), SimError>;
     /// Simulated time.
     fn time(&self) -> f64;
@@ -62,7 +64,7 @@ pub trait Model: Send {
     /// The viewer layout.
     fn layout(&self) -> Layout;
     /// Final metrics for `--summary` (scene-specific keys).
-    fn summary(&self) -> serde_json::Map<String, serde_json::Value>;
+    fn summary(&mut self) -> serde_json::Map<String, serde_json::Value>;
     /// A few numbers for the progress line.
-    fn status(&self) -> Vec<(&'static str, f64)>;
+    fn status(&mut self) -> Vec<(&'static str, f64)>;
 }

@@ -752,9 +752,16 @@ impl RowConsts<'_> {
         stats.sums[1] = sum(sxx);
         stats.sums[2] = sum(syy);
         stats.sums[3] = sum(sxy);
-        g.analyse(analysed::SXX, sxx);
-        g.analyse(analysed::SYY, syy);
-        g.analyse(analysed::SXY, sxy);
+        if self.store {
+            g.analyse(analysed::SXX, sxx);
+            g.analyse(analysed::SYY, syy);
+            g.analyse(analysed::SXY, sxy);
+        } else {
+            // Scratch rows: the transforms may consume them.
+            g.analyse_in_place(analysed::SXX, sxx);
+            g.analyse_in_place(analysed::SYY, syy);
+            g.analyse_in_place(analysed::SXY, sxy);
+        }
         g.analyse_in_place(analysed::QX, qx);
         g.analyse_in_place(analysed::QY, qy);
         if self.lap_only {

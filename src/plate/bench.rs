@@ -17,8 +17,10 @@ pub struct StepTiming {
     pub ms_per_step: f64,
 }
 
-/// Median milliseconds per step over `reps` batches of `steps` steps, for a
-/// compressed disc on an `n × n` grid (after 5 warm-up steps). With
+/// Median milliseconds per step over `reps` batches of `steps` steps
+/// ([`PlateScene::run`]: lean steps, the last of a batch storing the
+/// fields), for a compressed disc on an `n × n` grid (after 5 warm-up
+/// steps). With
 /// `variable_modulus`, a soft-corona layout adds the bending-remainder stage.
 pub fn ms_per_step(
     n: usize,

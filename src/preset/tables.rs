@@ -99,9 +99,9 @@ pub struct Preset {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TubeParams {
-    /// Tube radius r_t [length]. Default 1.
+    /// Tube radius r_t \[length\]. Default 1.
     pub radius: f64,
-    /// Tube length L_t [length]. Default 10.
+    /// Tube length L_t \[length\]. Default 10.
     pub length: f64,
     /// An optional narrowed section (`[tube.stenosis]`).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -290,7 +290,7 @@ impl Default for GravityParams {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LoadParams {
-    /// Force [force]. Default (0, −1e-3, 0).
+    /// Force \[force\]. Default (0, −1e-3, 0).
     pub force: [f64; 3],
     /// Node index; negative counts from the end (−1 = last node). Default −1.
     pub node: i64,
@@ -361,21 +361,21 @@ pub enum Torsion {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PhysicalParams {
-    /// Young's modulus E_Y [Pa]. Default 1e3 (a soft biofilm).
+    /// Young's modulus E_Y \[Pa\]. Default 1e3 (a soft biofilm).
     pub young_modulus: f64,
     /// Poisson ratio ν. Default 0.4.
     pub poisson: f64,
-    /// Filament radius r [m]. Default 5e-6.
+    /// Filament radius r \[m\]. Default 5e-6.
     pub radius: f64,
     /// Density ρ [kg/m³]. Default 1000.
     pub density: f64,
-    /// Filament length L [m]. Default 1e-4.
+    /// Filament length L \[m\]. Default 1e-4.
     pub length: f64,
     /// Fluid viscosity μ_f [Pa s]. Default 1e-3 (water).
     pub viscosity: f64,
     /// Characteristic velocity U₀ [m/s]. Default 1e-3.
     pub velocity_scale: f64,
-    /// Characteristic length λ [m]. Default 1e-6 (the paper's 1 μm).
+    /// Characteristic length λ \[m\]. Default 1e-6 (the paper's 1 μm).
     pub length_scale: f64,
     /// Torsion constant convention. Default `solid_cylinder`.
     pub torsion: Torsion,
@@ -400,15 +400,15 @@ impl Default for PhysicalParams {
 /// The dimensionless groups of a physical rod (paper §2.2.6).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Groups {
-    /// Second moment of area I = πr⁴/4 [m⁴].
+    /// Second moment of area I = πr⁴/4 \[m⁴\].
     pub second_moment: f64,
     /// Bending stiffness α = E_Y I [N m²].
     pub alpha: f64,
     /// Twisting stiffness β = G J [N m²].
     pub beta: f64,
-    /// Node mass m = ρπr²L/(n+1) [kg].
+    /// Node mass m = ρπr²L/(n+1) \[kg\].
     pub node_mass: f64,
-    /// Elastic time T_elast = √(m λ³ / (E_Y I)) [s].
+    /// Elastic time T_elast = √(m λ³ / (E_Y I)) \[s\].
     pub t_elast: f64,
     /// α' = α T²/(m λ³) (= 1 with T = T_elast).
     pub alpha_prime: f64,

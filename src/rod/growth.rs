@@ -41,7 +41,7 @@ pub struct GrowthParams {
     /// An edge longer than `split_factor ×` the initial edge length is
     /// split in two by a new node. Default 1.5.
     pub split_factor: f64,
-    /// Growth stops when the total length reaches this value [length]
+    /// Growth stops when the total length reaches this value \[length\]
     /// (0: never). Default 0.
     pub stop_length: f64,
     /// Largest number of nodes growth may create (memory is reserved up

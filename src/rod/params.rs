@@ -20,16 +20,16 @@ pub struct RodParams {
     /// Number of interior nodes n: the rod has n + 2 nodes and n + 1 edges
     /// (paper §2.2). Default 100.
     pub n: usize,
-    /// Length L between the rod's end points [length]; a clamped end's end
+    /// Length L between the rod's end points \[length\]; a clamped end's end
     /// point is the midpoint of its end edge (see [`EndKind::Clamped`]). Default 1.
     pub length: f64,
     /// Bending stiffness α = E_Y I [force · length²] (α' when dimensionless). Default 1.
     pub alpha: f64,
     /// Twisting stiffness β = G J [force · length²] (β' when dimensionless). Default 0.358, the paper's Fig. 7 value.
     pub beta: f64,
-    /// Mass per node m [mass] (1 in the dimensionless form). Default 1.
+    /// Mass per node m \[mass\] (1 in the dimensionless form). Default 1.
     pub mass: f64,
-    /// Filament radius r [length]: wall clearance and drawing. Default 0.01.
+    /// Filament radius r \[length\]: wall clearance and drawing. Default 0.01.
     pub radius: f64,
     /// Constraint directions of the projection: `symplectic` (SHAKE, no
     /// energy drift; default) or `fast` (the paper's fast projection,
@@ -39,7 +39,7 @@ pub struct RodParams {
     pub projection_tol: f64,
     /// Iteration cap of the projection. Default 50.
     pub projection_max_iter: u32,
-    /// Tolerance of the quasistatic twist solve [rad]. Default 1e-10.
+    /// Tolerance of the quasistatic twist solve \[rad\]. Default 1e-10.
     pub twist_tol: f64,
     /// Newton iteration cap of the twist solve. Default 20.
     pub twist_max_iter: u32,
@@ -109,7 +109,7 @@ pub struct EndParams {
     /// How the end is held. Default `free`.
     pub kind: EndKind,
     /// Imposed rotation of a clamped end's material frame about its tangent
-    /// at t = 0 [rad]. Default 0.
+    /// at t = 0 \[rad\]. Default 0.
     pub twist_angle: f64,
     /// Imposed rotation rate of a clamped end [rad per time unit]. Default 0.
     pub twist_rate: f64,
@@ -120,16 +120,16 @@ pub struct EndParams {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialShape {
-    /// Start end point [length]. Default the origin.
+    /// Start end point \[length\]. Default the origin.
     pub origin: [f64; 3],
     /// Direction of the rod (normalised on use). Default +z.
     pub direction: [f64; 3],
     /// Amplitude of a random transverse displacement of the free nodes
-    /// [length]; the reference lengths are then those of the perturbed rod,
+    /// \[length\]; the reference lengths are then those of the perturbed rod,
     /// which therefore has a slight excess length (paper §2.2.7). Default 0.
     pub perturbation: f64,
     /// Amplitude of a deterministic transverse sine perturbation
-    /// `a sin(π s / L)` along `bend_direction` [length]. Default 0.
+    /// `a sin(π s / L)` along `bend_direction` \[length\]. Default 0.
     pub bow: f64,
     /// Direction of the sine perturbation (made perpendicular to `direction`). Default +x.
     pub bow_direction: [f64; 3],

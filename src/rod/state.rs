@@ -15,14 +15,14 @@ pub struct Clamp {
     /// The material direction m₁ at the end edge when the imposed angle is
     /// zero (unit, perpendicular to the end tangent).
     pub d1: DVec3,
-    /// Imposed rotation angle at time zero [rad].
+    /// Imposed rotation angle at time zero \[rad\].
     pub angle0: f64,
     /// Imposed rotation rate [rad per time unit].
     pub rate: f64,
 }
 
 impl Clamp {
-    /// The imposed rotation angle Φ(t) [rad].
+    /// The imposed rotation angle Φ(t) \[rad\].
     #[inline]
     pub fn angle(&self, t: f64) -> f64 {
         self.angle0 + self.rate * t
@@ -37,7 +37,7 @@ pub struct Rod {
     /// Node velocities.
     pub v: Vec<DVec3>,
     /// Twist angle θⁱ of each edge's material frame relative to its Bishop
-    /// frame [rad] (paper eq. materialdiscrete).
+    /// frame \[rad\] (paper eq. materialdiscrete).
     pub theta: Vec<f64>,
     /// Reference (undeformed) edge lengths `|ēⁱ|`.
     pub rest: Vec<f64>,
@@ -53,7 +53,7 @@ pub struct Rod {
     pub clamp_end: Option<Clamp>,
     /// Continuous (unwrapped) angle from the Bishop vector uⁿ to the clamp's
     /// `d1` at edge n, tracked across steps so that many turns of imposed
-    /// twist are counted correctly [rad].
+    /// twist are counted correctly \[rad\].
     pub end_holonomy: f64,
     /// Mass per node m.
     pub mass: f64,

@@ -33,7 +33,7 @@ use crate::math::{DVec3, Tridiagonal, signed_angle, wrap_angle};
 pub struct TwistReport {
     /// Newton iterations taken.
     pub iterations: u32,
-    /// Final residual `max |∂E/∂θⁱ| ℓ̄ᵢ / (2β)` [rad].
+    /// Final residual `max |∂E/∂θⁱ| ℓ̄ᵢ / (2β)` \[rad\].
     pub residual: f64,
 }
 

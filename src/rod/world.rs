@@ -72,7 +72,7 @@ pub struct Contact {
     pub point: DVec3,
     /// Inward unit normal of the wall at `point`.
     pub normal: DVec3,
-    /// Penetration depth past the effective wall (≥ 0) [length].
+    /// Penetration depth past the effective wall (≥ 0) \[length\].
     pub depth: f64,
     /// Force applied by the wall (zero for the projection treatment).
     pub force: DVec3,

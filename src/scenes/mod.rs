@@ -1,5 +1,5 @@
-//! Scenes: a validated [`Scene`](crate::preset::Scene) turned into a
-//! runnable [`Model`](crate::sim::Model) — the model's state, the stages
+//! Scenes: a validated [`Scene`] turned into a
+//! runnable [`Model`] — the model's state, the stages
 //! its effects call for, the metrics it reports and the layout it is
 //! viewed in.
 

@@ -71,7 +71,7 @@ pub struct CornerMetrics {
     /// End-to-end distance from the attachment to the free end.
     pub end_to_end: f64,
     /// Angle of the end-to-end vector, in the mid-plane, to the outlet
-    /// axis +y [deg], in (−180, 180]: 0 aligned with the stream, +90 across
+    /// axis +y \[deg\], in (−180, 180]: 0 aligned with the stream, +90 across
     /// it towards the outer wall, −90 towards the inner wall (upstream along
     /// the inlet arm); from the inner wall the outer corner is near +135,
     /// from the outer wall the inner corner near −45.

@@ -19,9 +19,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Stenosis {
-    /// Axial position of the narrowest point [length].
+    /// Axial position of the narrowest point \[length\].
     pub center: f64,
-    /// Half-length of the narrowed section [length].
+    /// Half-length of the narrowed section \[length\].
     pub half_length: f64,
     /// Fraction of the radius removed at the narrowest point, in (0, 1).
     pub depth: f64,

@@ -9,7 +9,7 @@ use crate::rod::world::RodWorld;
 /// A dead load `F` on a node, potential `−F·x`.
 #[derive(Clone, Copy, Debug)]
 pub struct EndLoad {
-    /// The force [force].
+    /// The force \[force\].
     pub force: DVec3,
     /// Node index; negative counts from the end (−1 is the last node).
     pub node: i64,

@@ -58,6 +58,20 @@ pub fn dominant_wavenumber(spec: &[Complex64], n: usize, dx: f64) -> Option<f64>
     Some(sk / sw)
 }
 
+/// RMS of a real `n × n` field from its unnormalised half spectrum
+/// (transposed layout, see [`super::fft2`]), by Parseval:
+/// `Σ_x ξ² = (1/n²) Σ_k |ξ̂_k|²`, the half spectrum's interior columns
+/// counted twice. O(N), no transform.
+pub fn rms_from_spectrum(spec: &[Complex64], n: usize) -> f64 {
+    let nh = n / 2 + 1;
+    let mut s = 0.0;
+    for i in 0..nh {
+        let w = if i == 0 || i == n / 2 { 1.0 } else { 2.0 };
+        s += w * spec[i * n..(i + 1) * n].iter().map(|c| c.norm_sqr()).sum::<f64>();
+    }
+    s.sqrt() / (n * n) as f64
+}
+
 /// Bilinear periodic sample of `f` at `(x, y)` in grid units.
 fn sample(f: &Field2, x: f64, y: f64) -> f64 {
     let (nx, ny) = (f.nx as f64, f.ny as f64);

@@ -348,6 +348,12 @@ impl PlateScene {
         radii.iter().map(|&r| metrics::wrinkle_count(&self.state.xi, (c, c), r)).collect()
     }
 
+    /// RMS deflection of the current state, from the spectrum (current
+    /// even after lean steps; no transform).
+    pub fn rms_deflection(&self) -> f64 {
+        metrics::rms_from_spectrum(&self.state.xi_hat, self.params.n)
+    }
+
     /// Dominant wavelength (length units) from the radial power spectrum.
     pub fn dominant_wavelength(&self) -> Option<f64> {
         metrics::dominant_wavenumber(&self.state.xi_hat, self.params.n, self.params.dx)

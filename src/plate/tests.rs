@@ -571,6 +571,8 @@ fn lean_steps_advance_exactly_as_storing_steps() {
             assert!(x == y, "{what} differs");
         }
         assert!(!a.solver.needs_lap() || da.lap == db.lap, "lap differs");
+        let (rms, spectral) = (a.state.xi.rms(), a.rms_deflection());
+        assert!((rms - spectral).abs() <= 1e-12 * rms && rms > 1e-4, "RMS by Parseval {spectral} ≠ {rms}");
     }
 }
 

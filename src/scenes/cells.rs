@@ -223,7 +223,7 @@ impl Model for CellsModel {
         m
     }
 
-    fn status(&mut self) -> Vec<(&'static str, f64)> {
+    fn status(&self) -> Vec<(&'static str, f64)> {
         let m = self.cells.metrics();
         vec![("alive", metric(&m, "alive")), ("radius", metric(&m, "radius"))]
     }

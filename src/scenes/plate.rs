@@ -295,10 +295,11 @@ impl Model for PlateModel {
         m
     }
 
-    fn status(&mut self) -> Vec<(&'static str, f64)> {
-        self.plate.sync_fields();
-        let m = self.plate.metrics();
-        vec![("max|ξ|", metric(&m, "max_abs_xi")), ("λ", metric(&m, "dominant_wavelength"))]
+    fn status(&self) -> Vec<(&'static str, f64)> {
+        // From the spectra: current after lean steps, and no transform on
+        // every progress report.
+        let lambda = self.plate.dominant_wavelength().unwrap_or(f64::NAN);
+        vec![("rms ξ", self.plate.rms_deflection()), ("λ", lambda)]
     }
 }
 

@@ -660,7 +660,7 @@ impl Model for RodScene {
         m
     }
 
-    fn status(&mut self) -> Vec<(&'static str, f64)> {
+    fn status(&self) -> Vec<(&'static str, f64)> {
         let e = self.pipe.energies();
         vec![("E", e.total()), ("residual", self.pipe.world.projection.residual)]
     }

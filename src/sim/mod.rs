@@ -50,8 +50,9 @@ impl fmt::Display for Diverged {
 /// A runnable scene.
 pub trait Model: Send {
     /// Advances one time step. A model may leave out of the step what only
-    /// observers read (the plate's real-space fields); the readers below
-    /// take `&mut self` so that they can bring it up to date first.
+    /// observers read (the plate's real-space fields); `frame` and
+    /// `summary` take `&mut self` so that they can bring it up to date
+    /// first.
     fn step(&mut self) -> Result<(), SimError>;
     /// Simulated time.
     fn time(&self) -> f64;
@@ -65,6 +66,7 @@ pub trait Model: Send {
     fn layout(&self) -> Layout;
     /// Final metrics for `--summary` (scene-specific keys).
     fn summary(&mut self) -> serde_json::Map<String, serde_json::Value>;
-    /// A few numbers for the progress line.
-    fn status(&mut self) -> Vec<(&'static str, f64)>;
+    /// A few numbers for the progress line (called several times a
+    /// second: keep it cheap).
+    fn status(&self) -> Vec<(&'static str, f64)>;
 }

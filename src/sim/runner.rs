@@ -161,7 +161,7 @@ fn simulate(
     let mut log_interval = cfg.log_interval;
     let mut next_log_time = model.time() + log_interval;
     let mut last_logged = 0u64;
-    let send_progress = |model: &mut dyn Model, step: u64, paused: bool| {
+    let send_progress = |model: &dyn Model, step: u64, paused: bool| {
         let wall = start.elapsed().as_secs_f64().max(1e-9);
         let _ = progress.try_send(Progress {
             step,
@@ -187,7 +187,7 @@ fn simulate(
                                 interrupted = true;
                                 break 'run;
                             }
-                            send_progress(model.as_mut(), step, paused);
+                            send_progress(model.as_ref(), step, paused);
                             continue;
                         }
                         Err(crossbeam::channel::RecvTimeoutError::Disconnected) => {
@@ -223,7 +223,7 @@ fn simulate(
                     }
                 }
                 if paused && pending_steps == 0 {
-                    send_progress(model.as_mut(), step, paused);
+                    send_progress(model.as_ref(), step, paused);
                 }
                 if !paused || pending_steps > 0 {
                     break;
@@ -254,7 +254,7 @@ fn simulate(
         }
         if step % 16 == 0 && last_report.elapsed() >= report_every {
             last_report = Instant::now();
-            send_progress(model.as_mut(), step, paused);
+            send_progress(model.as_ref(), step, paused);
         }
     }
     let wall = start.elapsed();
@@ -268,7 +268,7 @@ fn simulate(
             items: vec![Item::Text { path: "log".into(), text: d.to_string(), warning: true }],
         });
     }
-    send_progress(model.as_mut(), step, false);
+    send_progress(model.as_ref(), step, false);
     drop(progress);
     let logger = logger.map(Logger::finish).unwrap_or_default();
     let time = model.time();

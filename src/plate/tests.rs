@@ -536,41 +536,45 @@ fn fused_step_equals_unfused_reference() {
     }
 }
 
-/// The steps of `run` that do not store advance the spectra exactly as
-/// storing steps do, leave the real-space fields alone, and the last step
-/// of `run` leaves every field as a storing step would.
+/// Lean steps advance the spectra exactly as storing steps do and leave
+/// the real-space fields alone; the last step of `run`, and `sync_fields`
+/// after lean steps, leave every field as storing steps would.
 #[test]
 fn lean_steps_advance_exactly_as_storing_steps() {
-    let p = PlateParams { noise: 1e-3, ..base(48) };
-    let uniform = PlateScene::new(&p, ResidualStrainSpec::Equibiaxial { sigma0: 0.1 }, 3).unwrap();
-    for mut a in [every_term_scene(40, false), uniform] {
-        let mut b = PlateScene::new(a.params(), a.material().residual.clone(), 0).unwrap();
-        b.material = a.material.clone();
-        b.solver = SpectralSolver::new(&a.params, &a.material);
-        b.state = a.state.clone();
-        b.solver.refresh(&a.params, &mut b.state, &a.material);
-        let before = b.state.xi.clone();
-        let sxx = b.solver.derived.sxx.clone();
-        b.solver.step(&a.params, &mut b.state, &a.material, false).unwrap();
+    let uniform = || {
+        let p = PlateParams { noise: 1e-3, ..base(48) };
+        PlateScene::new(&p, ResidualStrainSpec::Equibiaxial { sigma0: 0.1 }, 3).unwrap()
+    };
+    let scenes: [fn() -> PlateScene; 2] = [|| every_term_scene(40, false), uniform];
+    for make in scenes {
+        // Three copies of one state: storing steps, `run`, lean steps + sync.
+        let (mut a, mut b, mut c) = (make(), make(), make());
+        let (before, sxx) = (b.state.xi.clone(), b.solver.derived.sxx.clone());
+        b.step_spectra().unwrap();
         // (Plain asserts: a failing field comparison would print the grid.)
+        assert!(!b.fields_current(), "a lean step leaves the fields behind");
         assert!(b.state.xi == before, "a lean step leaves xi alone");
         assert!(b.solver.derived.sxx == sxx, "a lean step leaves the stress alone");
         assert!(b.state.xi_hat != a.state.xi_hat, "but advances the spectra");
-        a.step().unwrap();
-        for _ in 0..5 {
-            a.step().unwrap();
-        }
         b.run(5).unwrap();
-        let (sa, sb) = (&a.state, &b.state);
-        assert!(sa.xi_hat == sb.xi_hat && sa.ux_hat == sb.ux_hat && sa.uy_hat == sb.uy_hat, "same spectra");
-        assert!(sa.xi == sb.xi, "same deflection");
-        let (da, db) = (&a.solver.derived, &b.solver.derived);
-        let pairs = [("exx", &da.exx, &db.exx), ("eyy", &da.eyy, &db.eyy), ("exy", &da.exy, &db.exy)];
-        let more = [("sxx", &da.sxx, &db.sxx), ("syy", &da.syy, &db.syy), ("sxy", &da.sxy, &db.sxy)];
-        for (what, x, y) in pairs.into_iter().chain(more) {
-            assert!(x == y, "{what} differs");
+        assert!(b.fields_current(), "run stores on its last step");
+        for _ in 0..6 {
+            a.step().unwrap();
+            c.step_spectra().unwrap();
         }
-        assert!(!a.solver.needs_lap() || da.lap == db.lap, "lap differs");
+        c.sync_fields();
+        for (how, o) in [("run", &b), ("sync", &c)] {
+            let (sa, so) = (&a.state, &o.state);
+            assert!(sa.xi_hat == so.xi_hat && sa.ux_hat == so.ux_hat && sa.uy_hat == so.uy_hat, "{how}: spectra");
+            assert!(sa.xi == so.xi, "{how}: deflection");
+            let (da, d) = (&a.solver.derived, &o.solver.derived);
+            let pairs = [("exx", &da.exx, &d.exx), ("eyy", &da.eyy, &d.eyy), ("exy", &da.exy, &d.exy)];
+            let more = [("sxx", &da.sxx, &d.sxx), ("syy", &da.syy, &d.syy), ("sxy", &da.sxy, &d.sxy)];
+            for (what, x, y) in pairs.into_iter().chain(more) {
+                assert!(x == y, "{how}: {what} differs");
+            }
+            assert!(!a.solver.needs_lap() || da.lap == d.lap, "{how}: lap differs");
+        }
         let (rms, spectral) = (a.state.xi.rms(), a.rms_deflection());
         assert!((rms - spectral).abs() <= 1e-12 * rms && rms > 1e-4, "RMS by Parseval {spectral} ≠ {rms}");
     }

@@ -121,6 +121,8 @@ pub struct ColumnBlock<'a> {
     pub slabs: [&'a mut [Complex64]; MAX_FIELDS],
     /// Row stride of the slabs.
     pub stride: usize,
+    /// One real row of scratch (length `n`).
+    pub real: &'a mut [f64],
 }
 
 /// One grid row of the row pass: the caller moves the row's fields between
@@ -478,7 +480,7 @@ where
                     self.plans.fwd.process_with_scratch(&mut line[..n], &mut lane.scratch_fft);
                 }
             }
-            let mut blk = ColumnBlock { rows: i0..i0 + w, slabs, stride: sp };
+            let mut blk = ColumnBlock { rows: i0..i0 + w, slabs, stride: sp, real: &mut lane.real[..n] };
             (self.f)(&mut blk, [a, b, c]);
             for slab in blk.slabs.iter_mut().take(n_out) {
                 for line in slab.chunks_exact_mut(sp) {

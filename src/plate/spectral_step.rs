@@ -74,8 +74,9 @@ pub enum Stage {
     /// stress (eqs. `strain`, `stress`), the flux `σ·∇ξ` and the stress
     /// stabiliser, then forward row FFTs of `σ` and `q` for the next step.
     RowPass,
-    /// Non-finite detection on `ξ` and `σ`, from per-row sums the row pass
-    /// gathers (cells are located only on failure).
+    /// Non-finite detection on `ξ` and `σ`, from the sum of the principal
+    /// stress magnitude the row pass gathers, which is non-finite wherever
+    /// `∇ξ` or `σ` is (cells are located only on failure).
     FiniteCheck,
 }
 
@@ -195,8 +196,6 @@ struct Scheme {
     ky: Vec<f64>,
     kdx: Vec<f64>,
     kdy: Vec<f64>,
-    /// Implicit out-of-plane factor `1 + dt (c D_ref |k|⁴ + m)`.
-    d_xi: Vec<f64>,
     a11: Vec<f64>,
     a12: Vec<f64>,
     a22: Vec<f64>,
@@ -212,17 +211,14 @@ struct Scheme {
 struct RowStats {
     /// Largest principal stress magnitude.
     s1_max: f64,
-    /// Sums of `ξ`, `σ_xx`, `σ_yy`, `σ_xy`.
-    sums: [f64; 4],
+    /// Sum of the principal stress magnitudes: non-finite iff `∇ξ` or `σ`
+    /// is somewhere (or the sum overflows, which is as alarming).
+    check: f64,
 }
 
 impl RowStats {
     fn join(a: Self, b: Self) -> Self {
-        let mut sums = a.sums;
-        for (s, t) in sums.iter_mut().zip(b.sums) {
-            *s += t;
-        }
-        Self { s1_max: a.s1_max.max(b.s1_max), sums }
+        Self { s1_max: a.s1_max.max(b.s1_max), check: a.check + b.check }
     }
 }
 
@@ -280,8 +276,8 @@ pub struct SpectralSolver {
     stress_stab: f64,
     /// Current stress stabiliser `S = stress_stab · max_x max(|σ_1|, |σ_2|)`.
     stab: f64,
-    /// Field sums of the last row pass (for [`Stage::FiniteCheck`]).
-    sums: [f64; 4],
+    /// Finite-check sum of the last row pass (for [`Stage::FiniteCheck`]).
+    check: f64,
     stages: Vec<Stage>,
     fft: Fft2,
     passes: Passes,
@@ -326,7 +322,6 @@ impl SpectralSolver {
             ky,
             kdx,
             kdy,
-            d_xi: vec![0.0; nh * n],
             a11: vec![0.0; nh * n],
             a12: vec![0.0; nh * n],
             a22: vec![0.0; nh * n],
@@ -337,7 +332,7 @@ impl SpectralSolver {
             scheme,
             stress_stab: params.stress_stab,
             stab: 0.0,
-            sums: [0.0; 4],
+            check: 0.0,
             stages: Vec::new(),
             passes: Passes::new(n, params.parallel),
             fft,
@@ -361,8 +356,6 @@ impl SpectralSolver {
         for i in 0..nh {
             for j in 0..n {
                 let idx = i * n + j;
-                let k2 = k.kx[i] * k.kx[i] + k.ky[j] * k.ky[j];
-                k.d_xi[idx] = 1.0 + dt * (k.c * k.d_ref * k2 * k2 + k.m);
                 // A = (1 + dt m) I + dt a Ē_ref [(1−ν)/2 |kd|² I + (1+ν)/2 kd kdᵀ]
                 let (p, q) = (k.kdx[i], k.kdy[j]);
                 let kd2 = p * p + q * q;
@@ -447,7 +440,7 @@ impl SpectralSolver {
         self.column_pass(false, [&mut state.xi_hat, &mut state.ux_hat, &mut state.uy_hat]);
         let stats = self.row_pass(params, None, material, true);
         self.stab = self.stress_stab * stats.s1_max;
-        self.sums = stats.sums;
+        self.check = stats.check;
     }
 
     /// Advances `state` by one step of `dt`. With `store`, the step also
@@ -473,10 +466,10 @@ impl SpectralSolver {
                 Stage::RowPass => {
                     let stats = self.row_pass(params, store.then_some(&mut state.xi), material, store);
                     self.stab = self.stress_stab * stats.s1_max;
-                    self.sums = stats.sums;
+                    self.check = stats.check;
                 }
                 Stage::FiniteCheck => {
-                    if self.sums.iter().any(|s| !s.is_finite()) && !store {
+                    if !self.check.is_finite() && !store {
                         // Locate the cell in the stored fields of this state.
                         self.synthesise(params, state, material);
                     }
@@ -495,6 +488,7 @@ impl SpectralSolver {
         self.column_pass(false, [&mut state.xi_hat, &mut state.ux_hat, &mut state.uy_hat]);
         let stats = self.row_pass(params, Some(&mut state.xi), material, true);
         self.stab = self.stress_stab * stats.s1_max;
+        self.check = stats.check;
     }
 
     /// [`Stage::ColumnPass`]: with `advance`, the implicit updates of
@@ -556,15 +550,14 @@ impl SpectralSolver {
             ("stress_yy", &self.derived.syy),
             ("stress_xy", &self.derived.sxy),
         ];
-        // A sum is non-finite iff some term is (or it overflows, which is as
-        // alarming); locate the cell only on failure.
-        for ((quantity, f), s) in fields.into_iter().zip(self.sums) {
-            if !s.is_finite() {
-                let cell = f.first_non_finite().unwrap_or((0, 0));
-                return Err(NonFinite { quantity, cell });
-            }
+        // Locate the cell only on failure (the fields are current then).
+        if self.check.is_finite() {
+            return Ok(());
         }
-        Ok(())
+        let found = fields.iter().find_map(|(quantity, f)| f.first_non_finite().map(|cell| (*quantity, cell)));
+        // Without a non-finite cell, the sum overflowed: stresses beyond 1e300.
+        let (quantity, cell) = found.unwrap_or(("stress", (0, 0)));
+        Err(NonFinite { quantity, cell })
     }
 }
 
@@ -573,7 +566,9 @@ impl Scheme {
     ///
     /// With `advance` (slabs hold the analysed spectra of the current state):
     ///
-    /// - `û ← A⁻¹ [û + dt a (i kd·σ̂ + L_ref û)]` (eq. `plategrowth2bis`);
+    /// - `û ← A⁻¹ [û + dt a (i kd·σ̂ + L_ref û)]` (eq. `plategrowth2bis`),
+    ///   evaluated as `û + A⁻¹ (dt a i kd·σ̂ − dt m û)` (the same, since
+    ///   `A = (1 + dt m) I + dt a L_ref`, in fewer operations);
     /// - with the bending remainder, `acc = ∂_αβ M̂ + D_ref |k|⁴ ξ̂` with
     ///   `M_xx = −D(ξ_xx + ν ξ_yy)`, `M_yy = −D(ξ_yy + ν ξ_xx)`,
     ///   `M_xy = −D(1−ν) ξ_xy` (Kirchhoff plate with variable rigidity); with
@@ -586,75 +581,64 @@ impl Scheme {
     /// gradient `i sym(kd ⊗ û)` and, when kept, `−k_α k_β ξ̂` or `−|k|² ξ̂`.
     fn modes(&self, blk: &mut ColumnBlock<'_>, spectra: [&mut [Complex64]; 3], advance: bool, stab: f64) {
         let n = self.n;
-        let (dt, a, nu, h) = (self.dt, self.a, self.nu, self.h);
-        let eb_ref = self.e_ref / (1.0 - nu * nu);
-        let i_unit = Complex64::new(0.0, 1.0);
-        let (ca, cb) = (0.5 * (1.0 - nu), 0.5 * (1.0 + nu));
-        let f = dt * self.c;
-        let hs = h * stab;
+        let h = self.h;
+        let (fa, fm) = (self.dt * self.a, self.dt * self.m);
+        let f = self.dt * self.c;
+        let gsf = f * h * stab;
         let (kdy, ky) = (&self.kdy[..n], &self.ky[..n]);
         let lap_only = !self.bending && self.moment_hat.is_some();
         let [xi_b, ux_b, uy_b] = spectra;
         let [s0, s1, s2, s3, s4, s5, s6, s7, _] = &mut blk.slabs;
+        let inv = &mut blk.real[..n];
         for (di, i) in blk.rows.clone().enumerate() {
             let (p, kx) = (self.kdx[i], self.kx[i]);
             let r = di * blk.stride..di * blk.stride + n;
             let sr = di * n..(di + 1) * n;
             let g = i * n..(i + 1) * n;
             // Row `di` of every block array and row `i` of every table as a
-            // slice of length n, so the inner loop runs without bounds checks.
+            // slice of length n, so the inner loops run without bounds checks.
             let (xi, ux, uy) = (&mut xi_b[sr.clone()][..n], &mut ux_b[sr.clone()][..n], &mut uy_b[sr][..n]);
-            let (a11, a12, a22, d_xi) = (
-                &self.a11[g.clone()][..n],
-                &self.a12[g.clone()][..n],
-                &self.a22[g.clone()][..n],
-                &self.d_xi[g.clone()][..n],
-            );
+            let (a11, a12, a22) = (&self.a11[g.clone()][..n], &self.a12[g.clone()][..n], &self.a22[g.clone()][..n]);
             let mom = self.moment_hat.as_ref().map(|m| &m[g][..n]);
             let (t0, t1, t2) = (&mut s0[r.clone()][..n], &mut s1[r.clone()][..n], &mut s2[r.clone()][..n]);
             let (t3, t4) = (&mut s3[r.clone()][..n], &mut s4[r.clone()][..n]);
             let (t5, t6, t7) = (&mut s5[r.clone()], &mut s6[r.clone()], &mut s7[r]);
-            for j in 0..n {
-                if advance {
+            if advance {
+                // The implicit out-of-plane factor with the stabiliser,
+                // `1 + dt (c D_ref |k|⁴ + m) + dt c h S |k|²`, inverted in a
+                // loop of its own so that the divisions vectorise.
+                let (dt, cd, m) = (self.dt, self.c * self.d_ref, self.m);
+                for j in 0..n {
+                    let k2 = kx * kx + ky[j] * ky[j];
+                    inv[j] = 1.0 / ((1.0 + dt * (cd * k2 * k2 + m)) + gsf * k2);
+                }
+                for j in 0..n {
                     // Analysed spectra (slot = `analysed` index).
                     let (sxx, syy, sxy, qx, qy) = (t0[j], t1[j], t2[j], t3[j], t4[j]);
                     let q = kdy[j];
-                    let (ux0, uy0) = (ux[j], uy[j]);
-                    let divx = i_unit * (sxx * p + sxy * q);
-                    let divy = i_unit * (sxy * p + syy * q);
-                    let kd2 = p * p + q * q;
-                    let div_u = ux0 * p + uy0 * q;
-                    let lx = (ux0 * (ca * kd2) + div_u * (cb * p)) * eb_ref;
-                    let ly = (uy0 * (ca * kd2) + div_u * (cb * q)) * eb_ref;
-                    let rx = ux0 + (divx + lx) * (dt * a);
-                    let ry = uy0 + (divy + ly) * (dt * a);
-                    ux[j] = rx * a11[j] + ry * a12[j];
-                    uy[j] = rx * a12[j] + ry * a22[j];
-                    let mut rhs = i_unit * (qx * p + qy * q) * h;
+                    // A (u' − u) = dt a ∇·σ − dt m u, with ∇·σ = i kd·σ̂.
+                    let wx = times_i(sxx * p + sxy * q) * fa - ux[j] * fm;
+                    let wy = times_i(sxy * p + syy * q) * fa - uy[j] * fm;
+                    ux[j] += wx * a11[j] + wy * a12[j];
+                    uy[j] += wx * a12[j] + wy * a22[j];
+                    let mut rhs = times_i(qx * p + qy * q) * h;
                     let k2 = kx * kx + ky[j] * ky[j];
                     if self.bending {
                         let (mxx, myy, mxy) = (t5[j], t6[j], t7[j]);
                         let b = mxx * (-kx * kx) + mxy * (-2.0 * p * q) + myy * (-ky[j] * ky[j]);
-                        let mut acc = b + xi[j] * (self.d_ref * k2 * k2);
-                        if let Some(m) = mom {
-                            acc += m[j];
-                        }
-                        rhs += acc;
-                    } else if let Some(m) = mom {
+                        rhs += b + xi[j] * (self.d_ref * k2 * k2);
+                    }
+                    if let Some(m) = mom {
                         rhs += m[j];
                     }
-                    // One division per mode (a complex one would take two).
-                    if hs > 0.0 {
-                        let gs = f * hs * k2;
-                        xi[j] = (xi[j] * (1.0 + gs) + rhs * f) * (1.0 / (d_xi[j] + gs));
-                    } else {
-                        xi[j] = (xi[j] + rhs * f) * (1.0 / d_xi[j]);
-                    }
+                    xi[j] = (xi[j] * (1.0 + gsf * k2) + rhs * f) * inv[j];
                 }
-                // Synthesised spectra (slot = `synth` index) of the new state.
+            }
+            // Synthesised spectra (slot = `synth` index) of the new state.
+            for j in 0..n {
                 let x = xi[j];
-                let xi_i = x * i_unit;
-                let (uxi, uyi) = (ux[j] * i_unit, uy[j] * i_unit);
+                let xi_i = times_i(x);
+                let (uxi, uyi) = (times_i(ux[j]), times_i(uy[j]));
                 let q = kdy[j];
                 t0[j] = x;
                 t1[j] = xi_i * q;
@@ -671,6 +655,12 @@ impl Scheme {
             }
         }
     }
+}
+
+/// `i z`, exactly (a complex product with `i` would also form `0 · z`).
+#[inline]
+fn times_i(z: Complex64) -> Complex64 {
+    Complex64::new(-z.im, z.re)
 }
 
 /// Constants of the row pass.
@@ -706,7 +696,6 @@ impl RowConsts<'_> {
         let mut stats = RowStats::default();
         if self.with_xi {
             g.synthesise(synth::XI, None, &mut v.xi[r.clone()]);
-            stats.sums[0] = sum(&v.xi[r.clone()]);
         }
         let [gx, gy, qx, qy, s1, ax, ay, axy, bx, by, bxy] = scratch;
         let (gx, gy, qx, qy, s1) = (&mut gx[..n], &mut gy[..n], &mut qx[..n], &mut qy[..n], &mut s1[..n]);
@@ -719,39 +708,22 @@ impl RowConsts<'_> {
         g.synthesise(synth::UXX, None, exx);
         g.synthesise(synth::UYY, None, eyy);
         g.synthesise(synth::UXY, None, exy);
-        if !self.with_xi {
-            // A NaN anywhere in ξ̂ reaches every entry of ∇ξ.
-            stats.sums[0] = sum(gx) + sum(gy);
-        }
         let res = &material.residual;
         let (rxx, ryy, rxy) =
             (&res.xx.data[gr.clone()][..n], &res.yy.data[gr.clone()][..n], &res.xy.data[gr.clone()][..n]);
         let young = &material.young.data[gr][..n];
-        // No reduction inside the loop, so that it vectorises.
-        for k in 0..n {
-            let (gx, gy) = (gx[k], gy[k]);
-            let e_xx = exx[k] + 0.5 * gx * gx + rxx[k];
-            let e_yy = eyy[k] + 0.5 * gy * gy + ryy[k];
-            let e_xy = exy[k] + 0.5 * gx * gy + rxy[k];
-            exx[k] = e_xx;
-            eyy[k] = e_yy;
-            exy[k] = e_xy;
-            let eb = self.ebf * young[k];
-            let s_xx = eb * (e_xx + nu * e_yy);
-            let s_yy = eb * (e_yy + nu * e_xx);
-            let s_xy = eb * (1.0 - nu) * e_xy;
-            sxx[k] = s_xx;
-            syy[k] = s_yy;
-            sxy[k] = s_xy;
-            qx[k] = s_xx * gx + s_xy * gy;
-            qy[k] = s_xy * gx + s_yy * gy;
-            // Largest principal stress magnitude.
-            s1[k] = 0.5 * (s_xx + s_yy).abs() + (0.25 * (s_xx - s_yy) * (s_xx - s_yy) + s_xy * s_xy).sqrt();
+        let strain = [exx, eyy, exy];
+        let stress = [&mut *sxx, &mut *syy, &mut *sxy];
+        let (grad, residual) = ([&gx[..], &gy[..]], [rxx, ryy, rxy]);
+        let q = [&mut *qx, &mut *qy];
+        if self.store {
+            stress_rows::<true>(nu, self.ebf, grad, strain, residual, young, stress, q, s1);
+        } else {
+            stress_rows::<false>(nu, self.ebf, grad, strain, residual, young, stress, q, s1);
         }
-        stats.s1_max = max(s1);
-        stats.sums[1] = sum(sxx);
-        stats.sums[2] = sum(syy);
-        stats.sums[3] = sum(sxy);
+        // σ₁ is non-finite where ∇ξ or σ is, and a NaN anywhere in ξ̂
+        // reaches every entry of ∇ξ: its sum is the finite check.
+        (stats.s1_max, stats.check) = max_and_sum(s1);
         if self.store {
             g.analyse(analysed::SXX, sxx);
             g.analyse(analysed::SYY, syy);
@@ -800,26 +772,64 @@ fn row_of<'a>(f: &'a mut [f64], tmp: &'a mut [f64], at: &Option<std::ops::Range<
     }
 }
 
-/// Largest value of a non-negative row (0 for an empty one; NaN entries
-/// are skipped, as by `f64::max`), with eight independent partial maxima.
-fn max(row: &[f64]) -> f64 {
-    let part = row.chunks(8).fold([0.0f64; 8], |mut acc, c| {
-        for (a, &v) in acc.iter_mut().zip(c) {
-            *a = if v > *a { v } else { *a };
+/// The strain (eq. `strain`: `ε = sym ∇u + ½ ∇ξ⊗∇ξ + ε⁰`, with `strain`
+/// holding `sym ∇u` on entry and, with `STORE`, `ε` on exit), the stress
+/// (eq. `stress`: `σ = Ē(x)[(1−ν) ε + ν tr ε I]`, `Ē = ebf · E(x)`), the
+/// flux `q_β = σ_αβ ∂_α ξ` and the largest principal stress magnitude
+/// `σ₁ = ½|tr σ| + √(¼(σ_xx − σ_yy)² + σ_xy²)` along one grid row.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn stress_rows<const STORE: bool>(
+    nu: f64,
+    ebf: f64,
+    [gx, gy]: [&[f64]; 2],
+    [exx, eyy, exy]: [&mut [f64]; 3],
+    [rxx, ryy, rxy]: [&[f64]; 3],
+    young: &[f64],
+    [sxx, syy, sxy]: [&mut [f64]; 3],
+    [qx, qy]: [&mut [f64]; 2],
+    s1: &mut [f64],
+) {
+    let n = s1.len();
+    let (gx, gy, young) = (&gx[..n], &gy[..n], &young[..n]);
+    let (exx, eyy, exy) = (&mut exx[..n], &mut eyy[..n], &mut exy[..n]);
+    let (rxx, ryy, rxy) = (&rxx[..n], &ryy[..n], &rxy[..n]);
+    let (sxx, syy, sxy) = (&mut sxx[..n], &mut syy[..n], &mut sxy[..n]);
+    let (qx, qy) = (&mut qx[..n], &mut qy[..n]);
+    // No reduction inside the loop, so that it vectorises.
+    for k in 0..n {
+        let (gx, gy) = (gx[k], gy[k]);
+        let e_xx = exx[k] + 0.5 * gx * gx + rxx[k];
+        let e_yy = eyy[k] + 0.5 * gy * gy + ryy[k];
+        let e_xy = exy[k] + 0.5 * gx * gy + rxy[k];
+        if STORE {
+            exx[k] = e_xx;
+            eyy[k] = e_yy;
+            exy[k] = e_xy;
         }
-        acc
-    });
-    part.iter().fold(0.0f64, |m, &v| m.max(v))
+        let eb = ebf * young[k];
+        let s_xx = eb * (e_xx + nu * e_yy);
+        let s_yy = eb * (e_yy + nu * e_xx);
+        let s_xy = eb * (1.0 - nu) * e_xy;
+        sxx[k] = s_xx;
+        syy[k] = s_yy;
+        sxy[k] = s_xy;
+        qx[k] = s_xx * gx + s_xy * gy;
+        qy[k] = s_xy * gx + s_yy * gy;
+        s1[k] = 0.5 * (s_xx + s_yy).abs() + (0.25 * (s_xx - s_yy) * (s_xx - s_yy) + s_xy * s_xy).sqrt();
+    }
 }
 
-/// Sum of a row with eight independent partial sums (a single running sum
-/// is one long dependency chain).
-fn sum(row: &[f64]) -> f64 {
-    let part = row.chunks(8).fold([0.0f64; 8], |mut acc, c| {
-        for (a, v) in acc.iter_mut().zip(c) {
-            *a += v;
+/// Largest value (NaN entries skipped, as by `f64::max`; 0 for an empty
+/// row) and sum of a non-negative row, in one pass with eight independent
+/// partial results each (a single running one is a long dependency chain).
+fn max_and_sum(row: &[f64]) -> (f64, f64) {
+    let (mut m, mut s) = ([0.0f64; 8], [0.0f64; 8]);
+    for c in row.chunks(8) {
+        for ((m, s), &v) in m.iter_mut().zip(s.iter_mut()).zip(c) {
+            *m = if v > *m { v } else { *m };
+            *s += v;
         }
-        acc
-    });
-    part.iter().sum()
+    }
+    (m.iter().fold(0.0f64, |a, &v| a.max(v)), s.iter().sum())
 }

@@ -392,36 +392,22 @@ impl ReferenceSolver {
         let ebf = params.e_bar_of(1.0);
         let n2 = self.n * self.n;
         let Derived { gx, gy, exx, eyy, exy, sxx, syy, sxy, qx, qy, .. } = &mut self.derived;
-        // Slices of one known length, so the loop runs without bounds checks.
-        let (gx, gy) = (&gx.data[..n2], &gy.data[..n2]);
-        let (exx, eyy, exy) = (&mut exx.data[..n2], &mut eyy.data[..n2], &mut exy.data[..n2]);
-        let (sxx, syy, sxy) = (&mut sxx.data[..n2], &mut syy.data[..n2], &mut sxy.data[..n2]);
-        let (qx, qy) = (&mut qx.data[..n2], &mut qy.data[..n2]);
         let r = &material.residual;
-        let (rxx, ryy, rxy) = (&r.xx.data[..n2], &r.yy.data[..n2], &r.xy.data[..n2]);
-        let young = &material.young.data[..n2];
-        let mut s1_max = 0.0f64;
-        for k in 0..n2 {
-            let (gx, gy) = (gx[k], gy[k]);
-            let e_xx = exx[k] + 0.5 * gx * gx + rxx[k];
-            let e_yy = eyy[k] + 0.5 * gy * gy + ryy[k];
-            let e_xy = exy[k] + 0.5 * gx * gy + rxy[k];
-            exx[k] = e_xx;
-            eyy[k] = e_yy;
-            exy[k] = e_xy;
-            let eb = ebf * young[k];
-            let s_xx = eb * (e_xx + nu * e_yy);
-            let s_yy = eb * (e_yy + nu * e_xx);
-            let s_xy = eb * (1.0 - nu) * e_xy;
-            sxx[k] = s_xx;
-            syy[k] = s_yy;
-            sxy[k] = s_xy;
-            qx[k] = s_xx * gx + s_xy * gy;
-            qy[k] = s_xy * gx + s_yy * gy;
-            // Largest principal stress magnitude.
-            let s1 = 0.5 * (s_xx + s_yy).abs() + (0.25 * (s_xx - s_yy) * (s_xx - s_yy) + s_xy * s_xy).sqrt();
-            s1_max = s1_max.max(s1);
-        }
+        // The fused step's kernel over the whole grid (this reference checks
+        // the passes, not the formulas); σ₁ goes to scratch.
+        let sigma1 = &mut self.r1[..n2];
+        super::spectral_step::stress_rows::<true>(
+            nu,
+            ebf,
+            [&gx.data, &gy.data],
+            [&mut exx.data, &mut eyy.data, &mut exy.data],
+            [&r.xx.data, &r.yy.data, &r.xy.data],
+            &material.young.data,
+            [&mut sxx.data, &mut syy.data, &mut sxy.data],
+            [&mut qx.data, &mut qy.data],
+            sigma1,
+        );
+        let (s1_max, _) = super::spectral_step::max_and_sum(sigma1);
         self.stab = self.stress_stab * s1_max;
     }
 

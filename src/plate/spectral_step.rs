@@ -776,10 +776,11 @@ fn row_of<'a>(f: &'a mut [f64], tmp: &'a mut [f64], at: &Option<std::ops::Range<
 /// holding `sym ∇u` on entry and, with `STORE`, `ε` on exit), the stress
 /// (eq. `stress`: `σ = Ē(x)[(1−ν) ε + ν tr ε I]`, `Ē = ebf · E(x)`), the
 /// flux `q_β = σ_αβ ∂_α ξ` and the largest principal stress magnitude
-/// `σ₁ = ½|tr σ| + √(¼(σ_xx − σ_yy)² + σ_xy²)` along one grid row.
+/// `σ₁ = ½|tr σ| + √(¼(σ_xx − σ_yy)² + σ_xy²)` along one grid row (or,
+/// in the unfused test reference, the whole grid).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn stress_rows<const STORE: bool>(
+pub(super) fn stress_rows<const STORE: bool>(
     nu: f64,
     ebf: f64,
     [gx, gy]: [&[f64]; 2],
@@ -823,7 +824,7 @@ fn stress_rows<const STORE: bool>(
 /// Largest value (NaN entries skipped, as by `f64::max`; 0 for an empty
 /// row) and sum of a non-negative row, in one pass with eight independent
 /// partial results each (a single running one is a long dependency chain).
-fn max_and_sum(row: &[f64]) -> (f64, f64) {
+pub(super) fn max_and_sum(row: &[f64]) -> (f64, f64) {
     let (mut m, mut s) = ([0.0f64; 8], [0.0f64; 8]);
     for c in row.chunks(8) {
         for ((m, s), &v) in m.iter_mut().zip(s.iter_mut()).zip(c) {

@@ -536,6 +536,70 @@ fn fused_step_equals_unfused_reference() {
     }
 }
 
+/// The row kernel at worked points (eqs. `strain`, `stress`): the unfused
+/// reference shares it, so it is checked here against the equations, with
+/// σ₁ from the eigenvalues of σ rather than its closed form.
+#[test]
+fn stress_kernel_matches_the_equations_at_worked_points() {
+    use super::spectral_step::{max_and_sum, stress_rows};
+    let (nu, ebf) = (0.25, 2.0);
+    // Per point: ∂_xξ, ∂_yξ, sym ∇u (xx, yy, xy), ε⁰ (xx, yy, xy), E.
+    let pts = [
+        [0.2, 0.1, 0.01, -0.02, 0.005, -0.03, -0.01, 0.002, 1.5],
+        [-0.3, 0.05, 0.0, 0.01, -0.02, 0.02, -0.04, 0.0, 0.5],
+        [0.0, 0.0, 0.0, 0.0, 0.0, -0.06, -0.06, 0.0, 1.0],
+    ];
+    let col = |c: usize| pts.iter().map(|p| p[c]).collect::<Vec<f64>>();
+    let (gx, gy, young) = (col(0), col(1), col(8));
+    let (rxx, ryy, rxy) = (col(5), col(6), col(7));
+    for store in [true, false] {
+        let (mut exx, mut eyy, mut exy) = (col(2), col(3), col(4));
+        let (mut sxx, mut syy, mut sxy) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 3]);
+        let (mut qx, mut qy, mut s1) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 3]);
+        let (e, r, s, q) = (
+            [&mut exx[..], &mut eyy[..], &mut exy[..]],
+            [&rxx[..], &ryy[..], &rxy[..]],
+            [&mut sxx[..], &mut syy[..], &mut sxy[..]],
+            [&mut qx[..], &mut qy[..]],
+        );
+        if store {
+            stress_rows::<true>(nu, ebf, [&gx, &gy], e, r, &young, s, q, &mut s1);
+        } else {
+            stress_rows::<false>(nu, ebf, [&gx, &gy], e, r, &young, s, q, &mut s1);
+        }
+        for (k, p) in pts.iter().enumerate() {
+            let ex = p[2] + 0.5 * p[0] * p[0] + p[5];
+            let ey = p[3] + 0.5 * p[1] * p[1] + p[6];
+            let exy_ = p[4] + 0.5 * p[0] * p[1] + p[7];
+            let eb = ebf * p[8];
+            let sig = nalgebra::Matrix2::new(
+                eb * ((1.0 - nu) * ex + nu * (ex + ey)),
+                eb * (1.0 - nu) * exy_,
+                eb * (1.0 - nu) * exy_,
+                eb * ((1.0 - nu) * ey + nu * (ex + ey)),
+            );
+            let flux = sig * nalgebra::Vector2::new(p[0], p[1]);
+            let lam = sig.symmetric_eigenvalues();
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-15 * (1.0 + b.abs());
+            assert!(close(sxx[k], sig[(0, 0)]) && close(syy[k], sig[(1, 1)]) && close(sxy[k], sig[(0, 1)]), "{k}");
+            assert!(close(qx[k], flux[0]) && close(qy[k], flux[1]), "flux at {k}");
+            assert!(close(s1[k], lam[0].abs().max(lam[1].abs())), "σ₁ at {k}: {} vs {lam:?}", s1[k]);
+            let strain = (exx[k], eyy[k], exy[k]);
+            if store {
+                assert!(close(strain.0, ex) && close(strain.1, ey) && close(strain.2, exy_), "strain at {k}");
+            } else {
+                assert_eq!(strain, (p[2], p[3], p[4]), "a lean kernel leaves sym ∇u in place");
+            }
+        }
+        let (m, sum) = max_and_sum(&s1);
+        let exact: f64 = s1.iter().sum();
+        assert!(m == s1.iter().fold(0.0, |a: f64, &v| a.max(v)) && (sum - exact).abs() <= 1e-14 * exact);
+    }
+    // The finite check's sum catches a NaN that the maximum skips.
+    let (m, sum) = max_and_sum(&[1.0, f64::NAN, 3.0, 0.5, 0.0, 2.0, 0.1, 0.2, 0.3]);
+    assert!(m == 3.0 && sum.is_nan());
+}
+
 /// Lean steps advance the spectra exactly as storing steps do and leave
 /// the real-space fields alone; the last step of `run`, and `sync_fields`
 /// after lean steps, leave every field as storing steps would.

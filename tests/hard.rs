@@ -295,11 +295,15 @@ fn the_stable_step_accounts_for_the_imposed_twist() {
 
 #[test]
 fn helix_grown_to_three_tube_lengths_stays_confined_and_follows_the_growth_law() {
-    // 40 000 steps of 5e-4: L_f from 20.15 to 30.15, past the point (≈ 28)
-    // where the bundled helix_tube stops; the full run to L_f = 60 is in the bench.
-    let r = run("helix_3x", Some(40_000), 2000, &[]);
+    // 20 000 steps of 1e-3: L_f from 20.15 to 30.15, past the point (≈ 28)
+    // where the bundled helix_tube stops; the full run to L_f = 60 is
+    // `biofilm run hard/helix_3x` (docs/results.md).
+    let r = run("helix_3x", Some(20_000), 1000, &[]);
     rod_healthy(&r, "helix_3x");
-    let (v, dt, r_eff) = (0.5, 5e-4, 0.95);
+    let (v, dt, r_eff) = (0.5, 1e-3, 0.95);
+    for (k, g) in r.series("min_self_distance").iter().enumerate() {
+        assert!(*g >= -1e-3 * 0.05, "frame {k}: edges overlap by {g}");
+    }
     let arc = r.series("arc_length");
     // Growth law: the projection realises each step's growth the next step.
     for (k, (a, f)) in arc.iter().zip(&r.frames).enumerate() {
@@ -308,7 +312,7 @@ fn helix_grown_to_three_tube_lengths_stays_confined_and_follows_the_growth_law()
         assert!((grown - v * t).abs() <= v * dt + 1e-6, "frame {k}: grown {grown} at t = {t}");
     }
     assert!(r.num("nodes_inserted") > 100.0, "{} insertions", r.num("nodes_inserted"));
-    // Confined: the wall's f32 geometry gives overlaps ≪ 1e-9 of the radius.
+    // Confined: projected onto the wall in f64, inserted nodes kept inside.
     assert!(r.num("max_wall_penetration") < 1e-9, "penetration {}", r.num("max_wall_penetration"));
     // Wrapped on the wall: radius r_t − r_f, nearly all of the section at the
     // wall, the ideal-helix relation L_f² = L_t² + 4π²r²k² holding, and the

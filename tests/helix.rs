@@ -98,14 +98,9 @@ fn without_walls_the_same_filament_is_not_confined() {
 /// total energy (elastic + kinetic + wall potential) must not increase.
 fn walls_confine_without_injecting_energy(treatment: &str, overlap: f64, wiggle: f64) {
     let mut m = scene(&[&format!("walls.treatment=\"{treatment}\""), "growth.stop_length=22.0"]);
-    let (mut worst, mut energies) = (0.0_f64, Vec::new());
-    run(&mut m, 60_000, 1_000, |m| {
-        worst = worst.max(max_radius(m) - R_EFF);
-        energies.push((m.pipe.world.rod.rest_length(), m.pipe.energies().total()));
-    });
+    let (worst, energies) = grow_and_hold(&mut m, 60_000, 1_000);
     assert!(worst < overlap, "{treatment}: a node left r_eff by {worst}");
-    let stopped = energies.iter().position(|(l, _)| *l >= 22.0 - 1e-9).expect("growth never reached stop_length");
-    assert!(energies.len() - stopped > 20, "too few samples after growth stopped");
+    let stopped = stop_index(&energies);
     for w in energies[stopped..].windows(2) {
         assert!(
             w[1].1 <= w[0].1 * (1.0 + wiggle),
@@ -117,6 +112,23 @@ fn walls_confine_without_injecting_energy(treatment: &str, overlap: f64, wiggle:
     let (e_stop, e_end) = (energies[stopped].1, energies.last().unwrap().1);
     assert!(e_end <= e_stop, "{treatment}: {e_stop} -> {e_end}");
     assert!(m.helix().unwrap().at_wall_fraction >= 0.8, "{treatment}: not against the wall at the end");
+}
+
+/// Runs `steps` steps; returns the largest excursion of a node beyond
+/// r_eff and, every `every` steps, (rest length, total energy).
+fn grow_and_hold(m: &mut RodModel, steps: usize, every: usize) -> (f64, Vec<(f64, f64)>) {
+    let (mut worst, mut energies) = (0.0_f64, Vec::new());
+    run(m, steps, every, |m| {
+        worst = worst.max(max_radius(m) - R_EFF);
+        energies.push((m.pipe.world.rod.rest_length(), m.pipe.energies().total()));
+    });
+    (worst, energies)
+}
+
+fn stop_index(energies: &[(f64, f64)]) -> usize {
+    let stopped = energies.iter().position(|(l, _)| *l >= 22.0 - 1e-9).expect("growth never reached stop_length");
+    assert!(energies.len() - stopped > 20, "too few samples after growth stopped");
+    stopped
 }
 
 #[test]
@@ -133,4 +145,65 @@ fn penalty_walls_confine_within_a_small_overlap_without_injecting_energy() {
     // shadow energy that differs from E by O((ωΔt)²) of the contact energy:
     // samples may wiggle by 10⁻⁵ relative, the trend must still fall.
     walls_confine_without_injecting_energy("penalty", 1e-3, 1e-5);
+}
+
+/// With no damping at all (a loss would hide any injection smaller than
+/// it), wall and self-contacts by projection inject no energy: after growth
+/// stops the total energy ends below where it started, and its largest
+/// rise between samples is the O(Δt²) wiggle of Verlet, not work done by
+/// the contacts: halving Δt divides it by more than 2.5 (an injection per
+/// contact event would not shrink with Δt).
+#[test]
+fn contacts_inject_no_energy_without_damping() {
+    let rise = |dt: f64| {
+        let steps = (60.0 / dt).round() as usize;
+        let every = (1.0 / dt).round() as usize;
+        let mut m = scene(&[
+            "growth.stop_length=22.0",
+            r#"effects=["twist","walls","self_contact","growth"]"#,
+            &format!("dt={dt}"),
+        ]);
+        let (worst, energies) = grow_and_hold(&mut m, steps, every);
+        assert!(worst < 1e-9, "dt = {dt}: a node left r_eff by {worst}");
+        let stopped = stop_index(&energies);
+        let (e_stop, e_end) = (energies[stopped].1, energies.last().unwrap().1);
+        assert!(e_end <= e_stop, "dt = {dt}: the energy rose from {e_stop} to {e_end} after growth stopped");
+        energies[stopped..].windows(2).map(|w| (w[1].1 - w[0].1) / w[0].1).fold(0.0, f64::max)
+    };
+    let (coarse, fine) = (rise(1e-3), rise(5e-4));
+    assert!(coarse < 1e-3, "largest rise {coarse:e} between samples");
+    assert!(fine < coarse / 2.5, "the largest rise does not shrink with Δt: {coarse:e} → {fine:e}");
+}
+
+/// `helix_tube_3x` through the end of the wrapped helix (L_f ≈ 29.6, where
+/// it turns into a plectoneme whose strands touch) to L_f = 32: at every
+/// frame no two edges overlap by more than 10⁻³ r_f and every node is
+/// inside the tube; the run is the same bit for bit when repeated.
+#[test]
+fn helix_tube_3x_never_overlaps_itself_or_the_wall_and_repeats_exactly() {
+    let load = || {
+        let s = preset::load("helix_tube_3x", &[]).expect("helix_tube_3x preset");
+        RodModel::build(&s, BuildMode::Run).expect("building the scene")
+    };
+    const R_F: f64 = 0.05;
+    let trace = |m: &mut RodModel| {
+        let (mut worst_gap, mut worst_wall, mut contacts, mut xs) = (f64::INFINITY, 0.0_f64, 0.0_f64, Vec::new());
+        run(m, 120_000, 1_000, |m| {
+            let metric = |k: &str| m.metrics().iter().find(|(n, _)| *n == k).map(|(_, v)| *v).expect(k);
+            worst_gap = worst_gap.min(metric("min_self_distance"));
+            contacts = contacts.max(metric("self_contacts"));
+            worst_wall = worst_wall.max(max_radius(m) - R_EFF);
+            xs.extend(m.pipe.world.rod.x.iter().map(|p| p.to_array()));
+        });
+        (worst_gap, worst_wall, contacts, m.pipe.world.rod.rest_length(), xs)
+    };
+    let mut m = load();
+    let start = m.pipe.world.rod.rest_length();
+    let (gap, wall, contacts, length, xs) = trace(&mut m);
+    assert!((length - start - 12.0).abs() < 1e-9, "grew from {start} to {length}, not by 0.1 × 120");
+    assert!(contacts >= 2.0, "the plectoneme's strands should touch: at most {contacts} pairs in contact");
+    assert!(gap >= -1e-3 * R_F, "two edges overlapped by {:e} r_f", -gap / R_F);
+    assert!(wall <= 1e-9, "a node left the tube by {wall:e}");
+    let (.., again) = trace(&mut load());
+    assert!(xs == again, "a second run from the same seed differs");
 }

@@ -132,3 +132,24 @@ pub fn polyline(path: &str, pts: &[DVec3], radius: f32, color: Rgba) -> Item {
         colors: vec![color],
     }
 }
+
+/// Colour of the edges in self-contact.
+const SELF_CONTACT: Rgba = [255, 60, 200, 255];
+
+/// The edges in self-contact in the last step, drawn over the centreline
+/// (a pair's two edges, thicker, in magenta), at `rod/self_contacts`.
+pub fn self_contacts(w: &RodWorld, radius: f32) -> Item {
+    let x = &w.rod.x;
+    let mut strips = Vec::with_capacity(2 * w.self_contacts.len());
+    for p in &w.self_contacts {
+        for e in [p.i, p.j] {
+            if e + 1 < x.len() {
+                strips.push(vec![f32x3(x[e]), f32x3(x[e + 1])]);
+            }
+        }
+    }
+    if strips.is_empty() {
+        return Item::Clear { path: "rod/self_contacts".into() };
+    }
+    Item::LineStrips { path: "rod/self_contacts".into(), strips, radius, colors: vec![SELF_CONTACT] }
+}

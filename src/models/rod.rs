@@ -7,6 +7,9 @@ use crate::flow::CornerChannel;
 use crate::flow::VelocityField;
 use crate::math::DVec3;
 use crate::preset::{Effect, SceneSpec, ViewParams};
+use crate::rod::contact::penalty::SelfContactPenalty;
+use crate::rod::contact::projection::SelfContactProjector;
+use crate::rod::contact::{self, ContactTreatment};
 use crate::rod::forces::{CoxCoefficients, CoxDrag, Damping, EndLoad, Gravity};
 use crate::rod::growth::Growth;
 use crate::rod::{Contact, RodEffects, RodError, RodPipeline, StageError};
@@ -58,6 +61,11 @@ pub struct RodModel {
     stable: Option<(f64, &'static str)>,
     /// Largest [`RodModel::wall_penetration`] after any step so far.
     max_penetration: f64,
+    /// Self-contact, when the scene has it: the filament radius and the
+    /// arc below which pairs are skipped.
+    self_contact: Option<(f64, f64)>,
+    /// Largest overlap of two edges, `2r − d`, after any step so far.
+    max_self_overlap: f64,
 }
 
 /// The free end has reached the opposite corner when it is within this
@@ -120,11 +128,21 @@ pub fn stable_step(scene: &SceneSpec) -> Option<(f64, &'static str)> {
             );
         }
     }
+    // Node mass of the shortest edges, m = ρₗΔ.
+    let m = rod.line_density() * d;
     if scene.has(Effect::Walls) && p.walls.unwrap_or_default().treatment == Treatment::Penalty {
         let k = p.walls.unwrap_or_default().stiffness;
-        let h = 2.0 * (rod.mass / k).sqrt();
+        let h = 2.0 * (m / k).sqrt();
         if h < best.0 {
-            best = (h, "penalty walls (2√(m/k))");
+            best = (h, "penalty walls (2√(m/k), m = ρₗΔ)");
+        }
+    }
+    let contact = p.self_contact.unwrap_or_default();
+    if scene.has(Effect::SelfContact) && contact.treatment == ContactTreatment::Penalty {
+        // Two nodes pressed together: the reduced mass m/2 on the spring k.
+        let h = 2.0 * (0.5 * m / contact.stiffness).sqrt();
+        if h < best.0 {
+            best = (h, "penalty self-contact (2√(m/(2k)), m = ρₗΔ)");
         }
     }
     Some(best)
@@ -194,6 +212,17 @@ fn surroundings(scene: &SceneSpec) -> (Surround, Option<Arc<dyn WallGeometry>>) 
     }
 }
 
+/// The closest pair of edges of `rod` closer than `2 radius + margin`
+/// (`skip` the pair rule's arc), if any.
+fn closest_pair(rod: &crate::rod::Rod, radius: f64, skip: f64, margin: f64) -> Option<contact::Pair> {
+    let mut prefix = Vec::new();
+    contact::rest_prefix(&rod.rest, &mut prefix);
+    let mut pairs = Vec::new();
+    let (mut hash, mut scratch) = (Default::default(), Default::default());
+    contact::pairs_within(&rod.x, &prefix, skip, 2.0 * radius + margin, &mut hash, &mut scratch, &mut pairs);
+    pairs.into_iter().min_by(|a, b| a.distance.total_cmp(&b.distance))
+}
+
 /// A flow field and how it was obtained (for `check` and the log).
 type FlowAndNote = (Arc<dyn VelocityField>, String);
 
@@ -224,6 +253,15 @@ fn effects(
             Treatment::Projection => fx.wall_projection = Some(Box::new(WallProjector::new(w, rod.radius))),
         }
     }
+    if scene.has(Effect::SelfContact) {
+        let sc = p.self_contact.unwrap_or_default();
+        match sc.treatment {
+            ContactTreatment::Projection => {
+                fx.self_contact = Some(Box::new(SelfContactProjector::new(&sc, rod.radius)))
+            }
+            ContactTreatment::Penalty => fx.forces.push(Box::new(SelfContactPenalty::new(&sc, rod.radius))),
+        }
+    }
     let mut flow = None;
     if scene.has(Effect::FluidDrag) {
         let f = p.flow.clone().unwrap_or_default();
@@ -241,7 +279,11 @@ fn effects(
         fx.implicit.push(Box::new(Damping { rate: p.damping.unwrap_or_default().rate }));
     }
     if scene.has(Effect::Growth) {
-        fx.post.push(Box::new(Growth::new(p.growth.clone().unwrap_or_default(), rod.edge_length())));
+        let mut growth = Growth::new(p.growth.clone().unwrap_or_default(), rod.edge_length());
+        if let Some(w) = wall.filter(|_| scene.has(Effect::Walls)) {
+            growth = growth.with_walls(w.clone(), rod.radius);
+        }
+        fx.post.push(Box::new(growth));
     }
     Ok((fx, flow))
 }
@@ -307,6 +349,22 @@ impl RodModel {
         if let Some(w) = wall.as_ref().filter(|_| scene.has(Effect::Walls)) {
             place_against_walls(&mut pipe, w.as_ref(), p.walls.unwrap_or_default().treatment)?;
         }
+        let self_contact = scene.has(Effect::SelfContact).then(|| {
+            let sc = p.self_contact.unwrap_or_default();
+            (rod_params.radius, sc.skip_arc_for(rod_params.radius))
+        });
+        if let Some((radius, skip)) = self_contact
+            && let Some(pair) = closest_pair(&pipe.world.rod, radius, skip, 0.0)
+        {
+            return Err(BuildError::Input(format!(
+                "rod.initial: edges {} and {} of the initial rod overlap (their distance {:.4e} is below 2 rod.radius = {:.4e}); \
+                 change rod.initial or reduce rod.radius",
+                pair.i,
+                pair.j,
+                pair.distance,
+                2.0 * radius
+            )));
+        }
         if let Some((f, _)) = &flow
             && p.flow.as_ref().is_some_and(|fp| fp.initial_velocity == crate::preset::InitialVelocity::Fluid)
         {
@@ -347,6 +405,8 @@ impl RodModel {
             walls_on: scene.has(Effect::Walls),
             stable: stable_step(scene),
             max_penetration: 0.0,
+            self_contact,
+            max_self_overlap: 0.0,
         })
     }
 
@@ -428,6 +488,22 @@ impl RodModel {
         worst
     }
 
+    /// The smallest distance between two edges that may touch, minus `2r`
+    /// (negative: they overlap), reported exactly up to the longest edge's
+    /// length and capped there; +∞ without the `self_contact` effect.
+    pub fn min_self_distance(&self) -> f64 {
+        let Some((radius, skip)) = self.self_contact else { return f64::INFINITY };
+        let x = &self.pipe.world.rod.x;
+        let cap = x.windows(2).map(|w| (w[1] - w[0]).length()).fold(0.0, f64::max);
+        closest_pair(&self.pipe.world.rod, radius, skip, cap).map_or(cap, |p| p.distance - 2.0 * radius)
+    }
+
+    /// The largest overlap `2r − d` of two edges after any step so far (0
+    /// when they never overlapped).
+    pub fn max_self_overlap(&self) -> f64 {
+        self.max_self_overlap
+    }
+
     /// The largest [`Self::wall_penetration`] after any step so far.
     pub fn max_wall_penetration(&self) -> f64 {
         self.max_penetration
@@ -481,6 +557,10 @@ impl RodModel {
             m.push(("wall_contact_fraction", self.wall_contacts().len() as f64 / x.len() as f64));
             m.push(("wall_penetration", self.wall_penetration()));
         }
+        if self.self_contact.is_some() {
+            m.push(("self_contacts", w.self_contacts.len() as f64));
+            m.push(("min_self_distance", self.min_self_distance()));
+        }
         if let Some(c) = self.corner() {
             m.extend([
                 ("thread_angle_deg", c.angle_deg),
@@ -505,12 +585,13 @@ impl RodModel {
 /// Maps a rod failure to the divergence report, with a hint.
 fn sim_error(e: StageError, scene: &RodModel) -> SimError {
     let w = &scene.pipe.world;
-    let dt_hint = Some(match scene.stable {
+    let step_hint = match scene.stable {
         Some((h, what)) => {
             format!("try a smaller time step: dt = {:.3e} now, the estimated stable step is {h:.3e} ({what})", w.dt)
         }
         None => format!("try a smaller time step: dt = {:.3e} now", w.dt),
-    });
+    };
+    let dt_hint = Some(step_hint.clone());
     let (place, hint) = match &e.error {
         RodError::NonFinite { node, .. } => (format!("node {node}, stage `{}`", e.stage), dt_hint),
         RodError::Projection(crate::rod::projection::ProjectionError::NotConverged { edge, .. }) => {
@@ -519,6 +600,10 @@ fn sim_error(e: StageError, scene: &RodModel) -> SimError {
         RodError::Projection(crate::rod::projection::ProjectionError::Singular { edge }) => {
             (format!("edge {edge}"), dt_hint)
         }
+        RodError::Projection(crate::rod::projection::ProjectionError::ContactUnresolved { edges, .. }) => (
+            format!("stage `{}`, edges {} and {}", e.stage, edges.0, edges.1),
+            Some(format!("{step_hint}; or raise rod.projection_max_iter")),
+        ),
         RodError::Geometry(crate::rod::geometry::GeometryError::Folded { vertex }) => {
             (format!("vertex {vertex}"), dt_hint)
         }
@@ -537,6 +622,10 @@ impl Model for RodModel {
         self.max_residual = self.max_residual.max(self.pipe.world.projection.residual);
         if self.walls_on {
             self.max_penetration = self.max_penetration.max(self.wall_penetration());
+        }
+        if self.self_contact.is_some() {
+            let gap = self.pipe.world.self_gap;
+            self.max_self_overlap = self.max_self_overlap.max(-gap);
         }
         // Only the tip distance, every step: the full corner metrics sample
         // the flow along the whole thread and are computed per frame.
@@ -565,6 +654,9 @@ impl Model for RodModel {
         items.extend(draw::material_frames(w, self.view.frames_every, self.view.frame_scale * f64::from(r)));
         if self.wall.is_some() {
             items.push(draw::contacts(&self.wall_contacts(), 1.1 * r));
+        }
+        if self.self_contact.is_some() {
+            items.push(draw::self_contacts(w, 1.15 * r));
         }
         items
     }
@@ -658,6 +750,10 @@ impl Model for RodModel {
         m.insert("max_constraint_residual".into(), json!(self.max_residual));
         if self.walls_on {
             m.insert("max_wall_penetration".into(), json!(self.max_penetration));
+        }
+        if self.self_contact.is_some() {
+            m.insert("max_self_overlap".into(), json!(self.max_self_overlap));
+            m.insert("self_contact_queries".into(), json!(c.self_contact_queries));
         }
         m.insert("velocity_evals".into(), json!(c.velocity_evals));
         m.insert("wall_queries".into(), json!(c.wall_queries));

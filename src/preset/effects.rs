@@ -35,6 +35,9 @@ pub enum Effect {
     Twist,
     /// Tube or channel walls (`[walls]`, with `[tube]` or `[channel]`).
     Walls,
+    /// The rod's edges, as capsules of the filament radius, never overlap
+    /// (`[self_contact]`).
+    SelfContact,
     /// Cox slender-body drag in the unperturbed flow (`[flow]`).
     FluidDrag,
     /// Length growth and node insertion (`[growth]`).
@@ -53,9 +56,10 @@ pub enum Effect {
 
 impl Effect {
     /// Every effect, in the order `biofilm check` lists them.
-    pub const ALL: [Effect; 9] = [
+    pub const ALL: [Effect; 10] = [
         Effect::Twist,
         Effect::Walls,
+        Effect::SelfContact,
         Effect::FluidDrag,
         Effect::Growth,
         Effect::Damping,
@@ -70,6 +74,7 @@ impl Effect {
         match self {
             Effect::Twist => "twist",
             Effect::Walls => "walls",
+            Effect::SelfContact => "self_contact",
             Effect::FluidDrag => "fluid_drag",
             Effect::Growth => "growth",
             Effect::Damping => "damping",

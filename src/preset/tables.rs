@@ -78,6 +78,9 @@ pub struct Preset {
     /// How walls act.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub walls: Option<WallParams>,
+    /// Rod self-contact (`self_contact` effect).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub self_contact: Option<crate::rod::contact::SelfContactParams>,
     /// Length growth.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub growth: Option<GrowthParams>,

@@ -152,6 +152,9 @@ fn rod_surroundings(p: &Preset) -> Result<(), Invalid> {
     if let Some(w) = &p.walls {
         w.validate().map_err(|e| e.within("walls"))?;
     }
+    if let Some(c) = &p.self_contact {
+        c.validate().map_err(|e| e.within("self_contact"))?;
+    }
     Ok(())
 }
 
@@ -197,6 +200,7 @@ fn rod_effect_tables(p: &Preset, warnings: &mut Vec<String>) -> Result<(), Inval
         (p.gravity.is_some(), Effect::Gravity, "gravity"),
         (p.load.is_some(), Effect::EndLoad, "load"),
         (p.walls.is_some(), Effect::Walls, "walls"),
+        (p.self_contact.is_some(), Effect::SelfContact, "self_contact"),
     ] {
         if present && !has(effect) {
             warnings.push(format!("[{table}] is given but `{effect}` is not in `effects`: it is ignored"));

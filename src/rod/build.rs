@@ -81,7 +81,7 @@ pub fn build_rod(p: &RodParams, rng: &mut impl Rng) -> Rod {
     let un = bishop_end(&x, u0);
     let clamp_end = clamp(&p.end, tn, un);
 
-    Rod {
+    let mut rod = Rod {
         v: vec![DVec3::ZERO; nodes],
         theta: vec![0.0; nodes - 1],
         x,
@@ -92,9 +92,12 @@ pub fn build_rod(p: &RodParams, rng: &mut impl Rng) -> Rod {
         clamp_start,
         clamp_end,
         end_holonomy: 0.0,
-        mass: p.mass,
+        line_density: p.line_density(),
+        mass: Vec::new(),
         time: 0.0,
-    }
+    };
+    rod.update_masses();
+    rod
 }
 
 /// u at the last edge, by space-parallel transport of `u0` along `x`.

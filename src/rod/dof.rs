@@ -42,15 +42,31 @@ impl Dof {
         matches!(self, Dof::Fixed)
     }
 
-    /// This filter combined with a wall contact of inward normal `n`.
-    /// A line filter is kept as it is (a sliding clamp does not touch walls).
+    /// This filter combined with a contact of unit normal `n` (a wall, or
+    /// another part of the rod): motion along `n` is removed. A free node
+    /// may then move in the plane ⟂ n; a node already on a plane ⟂ m moves
+    /// along their intersection `m × n` when the two normals differ by more
+    /// than [`Dof::DISTINCT_NORMALS`] (a node on a tube wall touching the
+    /// next turn of a helix slides along the helix), and stays on its plane
+    /// otherwise: the line of two nearly parallel planes is ill-defined and
+    /// would make the projection's system singular, and the next correction
+    /// of the projection takes up the small second-order violation. A line
+    /// filter is kept as it is (a sliding clamp does not touch).
     #[inline]
     pub fn with_contact(self, n: DVec3) -> Dof {
         match self {
-            Dof::Free | Dof::Plane(_) => Dof::Plane(n),
+            Dof::Free => Dof::Plane(n),
+            Dof::Plane(m) => {
+                let line = m.cross(n);
+                if line.length() > Self::DISTINCT_NORMALS.sin() { Dof::Line(line.normalize()) } else { Dof::Plane(m) }
+            }
             other => other,
         }
     }
+
+    /// Angle \[rad\] beyond which two contact normals of a node restrict it
+    /// to a line (30°).
+    pub const DISTINCT_NORMALS: f64 = std::f64::consts::FRAC_PI_6;
 }
 
 #[cfg(test)]
@@ -68,5 +84,16 @@ mod tests {
         }
         assert!(Dof::Line(a).project(v).cross(a).length() < 1e-15);
         assert!(Dof::Plane(a).project(v).dot(a).abs() < 1e-15);
+    }
+
+    #[test]
+    fn two_contacts_leave_the_line_where_both_planes_meet() {
+        let v = DVec3::new(0.3, -1.2, 2.0);
+        let d = Dof::Free.with_contact(DVec3::X).with_contact(DVec3::Y);
+        let p = d.project(v);
+        assert!(p.dot(DVec3::X).abs() < 1e-15 && p.dot(DVec3::Y).abs() < 1e-15 && (p.z - 2.0).abs() < 1e-15, "{d:?}");
+        // A second contact along the same normal changes nothing.
+        assert_eq!(Dof::Free.with_contact(DVec3::Z).with_contact(-DVec3::Z), Dof::Plane(DVec3::Z));
+        assert_eq!(Dof::Fixed.with_contact(DVec3::Z), Dof::Fixed);
     }
 }

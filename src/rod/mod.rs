@@ -13,7 +13,7 @@
 //!
 //! What is not: natural curvature or anisotropic cross sections, rod
 //! inertia of rotation about the centreline (the twist is quasistatic, as
-//! in the paper), self-contact, closed rods.
+//! in the paper), contact between different rods, closed rods.
 //!
 //! Where each equation lives:
 //! - frames and curvature binormal: [`geometry`] (eqs. materialdiscrete,
@@ -23,10 +23,11 @@
 //!   energydiscrete, quasistaticdiscrete);
 //! - Verlet prediction and velocity update: [`stages`] (eqs. newtondiscrete, verlet);
 //! - inextensibility projection: [`projection`] (eqs. multipliers, multipliers2);
-//! - external forces: [`forces`]; growth: [`growth`].
+//! - external forces: [`forces`]; growth: [`growth`]; self-contact: [`contact`].
 
 pub mod bending;
 pub mod build;
+pub mod contact;
 pub mod dof;
 pub mod error;
 pub mod forces;

@@ -27,8 +27,14 @@ pub struct RodParams {
     pub alpha: f64,
     /// Twisting stiffness β = G J [force · length²] (β' when dimensionless). Default 0.358, the paper's Fig. 7 value.
     pub beta: f64,
-    /// Mass per node m \[mass\] (1 in the dimensionless form). Default 1.
+    /// Mass per node m of the initial discretisation \[mass\] (1 in the
+    /// dimensionless form): the rod's mass per unit length is `m/Δ`, Δ the
+    /// initial edge length, unless `mass_per_length` is given. Node masses
+    /// then follow the Voronoi lengths (half at the free ends), so refining
+    /// `n` at a fixed `mass_per_length` keeps the rod's mass. Default 1.
     pub mass: f64,
+    /// Mass per unit length ρₗ \[mass/length\]; 0 takes `mass/Δ`. Default 0.
+    pub mass_per_length: f64,
     /// Filament radius r \[length\]: wall clearance and drawing. Default 0.01.
     pub radius: f64,
     /// Constraint directions of the projection: `symplectic` (SHAKE, no
@@ -59,6 +65,7 @@ impl Default for RodParams {
             alpha: 1.0,
             beta: 0.358,
             mass: 1.0,
+            mass_per_length: 0.0,
             radius: 0.01,
             projection: ProjectionMethod::Symplectic,
             projection_tol: 1e-10,
@@ -157,10 +164,17 @@ fn unit_vector(key: &str, v: [f64; 3]) -> Result<(), Invalid> {
 }
 
 impl RodParams {
+    /// Mass per unit length ρₗ: `mass_per_length`, or `mass/Δ`.
+    pub fn line_density(&self) -> f64 {
+        if self.mass_per_length > 0.0 { self.mass_per_length } else { self.mass / self.edge_length() }
+    }
+
     /// Largest stable Verlet step for bending with edges of length `edge`:
-    /// `2/ω_max`, `ω_max = √(16α/(mΔ³))` (the top of the discrete biharmonic spectrum).
+    /// `2/ω_max`, `ω_max = √(16α/(mΔ³))` (the top of the discrete biharmonic
+    /// spectrum) with the node mass of such edges, `m = ρₗΔ`.
     pub fn bending_step_limit_for(&self, edge: f64) -> f64 {
-        2.0 / (16.0 * self.alpha / (self.mass * edge * edge * edge)).sqrt()
+        let m = self.line_density() * edge;
+        2.0 / (16.0 * self.alpha / (m * edge * edge * edge)).sqrt()
     }
 
     /// [`Self::bending_step_limit_for`] at the rest edge length.
@@ -184,6 +198,7 @@ impl RodParams {
         check::positive("alpha", self.alpha)?;
         check::non_negative("beta", self.beta)?;
         check::positive("mass", self.mass)?;
+        check::non_negative("mass_per_length", self.mass_per_length)?;
         check::positive("radius", self.radius)?;
         check::in_range("projection_tol", self.projection_tol, 1e-15, 1e-2)?;
         if self.projection_max_iter == 0 {

@@ -2,6 +2,7 @@
 //! effects (see [`super::stages`] for the order and the equations).
 
 use super::build::build_rod;
+use super::contact::projection::SelfContactProjector;
 use super::error::RodError;
 use super::geometry::Geometry;
 use super::params::RodParams;
@@ -36,6 +37,8 @@ pub struct RodEffects {
     pub implicit: Vec<Box<dyn Stage>>,
     /// Walls enforced inside the projection.
     pub wall_projection: Option<Box<dyn WallProjection>>,
+    /// Self-contact enforced inside the projection.
+    pub self_contact: Option<Box<SelfContactProjector>>,
     /// Stages run after the positions are final and before the frames are
     /// updated (growth).
     pub post: Vec<Box<dyn Stage>>,
@@ -84,6 +87,11 @@ impl RodPipeline {
             projection: Default::default(),
             twist: Default::default(),
             contacts: Vec::new(),
+            self_contacts: Vec::new(),
+            self_gap: f64::INFINITY,
+            active: Vec::new(),
+            push: vec![DVec3::ZERO; n],
+            inv_mass: vec![0.0; n],
             counters: Counters::default(),
             twist_on: effects.twist,
             dof_scratch: Vec::new(),
@@ -92,13 +100,14 @@ impl RodPipeline {
             d.resize(n);
         }
         let walls = effects.wall_projection.is_some();
+        let contacts = walls || effects.self_contact.is_some();
         let mut stages: Vec<Box<dyn Stage>> = vec![Box::new(ElasticForces)];
         stages.extend(effects.forces);
         stages.extend(effects.implicit);
         stages.push(Box::new(VerletPredict::default()));
         let project = stages.len();
-        stages.push(Box::new(Project { walls: effects.wall_projection }));
-        stages.push(Box::new(VelocityUpdate { walls }));
+        stages.push(Box::new(Project { walls: effects.wall_projection, self_contact: effects.self_contact }));
+        stages.push(Box::new(VelocityUpdate { contacts }));
         stages.extend(effects.post);
         stages.push(Box::new(UpdateFrames));
         if effects.twist {

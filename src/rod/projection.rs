@@ -11,11 +11,10 @@
 //!
 //! For an open chain each constraint involves two neighbouring nodes, so
 //! the matrix is tridiagonal and is solved in O(n) by the Thomas algorithm.
-//! The factor h² cancels between the two equations, and so does a uniform
-//! node mass; what remains is the per-node movement filter [`Dof`], which
-//! is how clamps (zero inverse mass), sliding clamps and wall contacts
-//! enter. An edge whose two nodes are both fixed has no unknown and is
-//! skipped.
+//! The factor h² cancels between the two equations; what remains is each
+//! node's inverse mass wₖ = 1/mₖ times its movement filter [`Dof`], which
+//! is how clamps (zero inverse mass), sliding clamps and contacts enter.
+//! An edge whose two nodes are both fixed has no unknown and is skipped.
 //!
 //! Two choices of constraint direction are offered ([`ProjectionMethod`]):
 //! - `fast`: the gradient at the current iterate, `∇C(yⱼ)`, as printed in
@@ -34,10 +33,11 @@
 //!   iterations fall back to `fast`, and the fallback is counted.
 //!
 //! Walls handled by projection (paper §2.2.4, "set the position equal to
-//! the effective maximum radius") are enforced inside the same loop: before
-//! each iteration, nodes beyond the wall are put back on it and may then
-//! only slide along it, so that the final positions satisfy both sets of
-//! constraints.
+//! the effective maximum radius") and self-contact are enforced inside the
+//! same loop ([`PositionConstraint`]): before each iteration, nodes beyond
+//! a wall or overlapping another part of the rod are put back and may then
+//! only slide along the contact, so that the final positions satisfy every
+//! constraint.
 
 use super::dof::Dof;
 use crate::math::{DVec3, Tridiagonal};
@@ -90,16 +90,96 @@ pub enum ProjectionError {
         /// Edge at which elimination failed.
         edge: usize,
     },
+    /// A contact was still violated at the iteration cap.
+    #[error(
+        "contact projection: edges {} and {} still overlap by {overlap:e} after {iterations} iterations",
+        edges.0,
+        edges.1
+    )]
+    ContactUnresolved {
+        /// Iterations taken.
+        iterations: u32,
+        /// Overlap left beyond the tolerance \[length\].
+        overlap: f64,
+        /// The pair of edges (for a wall: the node, twice).
+        edges: (usize, usize),
+    },
 }
 
-/// Something that keeps nodes on the allowed side of a wall by moving them.
+/// Method, tolerance and iteration cap of the projection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProjectionSettings {
+    /// Constraint directions.
+    pub method: ProjectionMethod,
+    /// Tolerance on `maxᵢ |Cᵢ|/|ēⁱ|`.
+    pub tol: f64,
+    /// Iteration cap.
+    pub max_iter: u32,
+}
+
+/// The largest contact overlap a constraint left, and where.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Violation {
+    /// Overlap beyond the constraint's tolerance \[length\] (0: satisfied).
+    pub overlap: f64,
+    /// The pair of edges (self-contact) or the node twice (walls).
+    pub edges: (usize, usize),
+}
+
+impl Violation {
+    /// Nothing violated.
+    pub const NONE: Violation = Violation { overlap: 0.0, edges: (0, 0) };
+
+    /// The larger of two violations.
+    #[inline]
+    pub fn max(self, other: Violation) -> Violation {
+        if other.overlap > self.overlap { other } else { self }
+    }
+}
+
+/// A contact that acted during the projection, for the velocity update:
+/// the nodes it moved with their weights in the contact's relative
+/// position (`n · Σ wₖ xₖ` is the gap), its unit normal, and its friction
+/// coefficient.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActiveContact {
+    /// Nodes (the first `count` are used).
+    pub nodes: [usize; 4],
+    /// Weights of the nodes in the relative position.
+    pub weights: [f64; 4],
+    /// Number of nodes: 1 (a wall) or 4 (two edges).
+    pub count: usize,
+    /// Unit normal, along which the gap opens.
+    pub normal: DVec3,
+    /// Coulomb friction coefficient (0: frictionless).
+    pub friction: f64,
+}
+
+/// A position constraint enforced inside the projection: walls and
+/// self-contact. It moves the nodes that violate it back onto it, records
+/// those moves, and restricts their movement filters so that the
+/// inextensibility iterations keep them there to first order.
 pub trait PositionConstraint {
-    /// Called once per projection, before the first `enforce`.
-    fn begin(&mut self, _nodes: usize) {}
-    /// Moves every node of `y` that violates the constraint back onto it and
-    /// restricts its filter in `dof` (a copy of the base filters) to motion
-    /// along the wall. Returns the number of nodes moved.
-    fn enforce(&mut self, y: &mut [DVec3], dof: &mut [Dof]) -> usize;
+    /// Called once per projection, before the first `enforce`, with the
+    /// positions at the start of the step, the prediction and the rest lengths.
+    fn begin(&mut self, _x_start: &[DVec3], _y: &[DVec3], _rest: &[f64]) {}
+    /// Moves the violating nodes of `y`, restricts their filters in `dof`
+    /// (the working filters: the base ones plus the contacts so far), adds
+    /// each move to `push`, and returns what it could not resolve. Moves
+    /// respect the boundary conditions `base` only: a contact's own
+    /// correction may leave another contact's plane, which the next sweep
+    /// restores, while a correction filtered by a nearly parallel plane
+    /// would need an unbounded move. `inv_mass` holds 1/mₖ.
+    fn enforce(
+        &mut self,
+        y: &mut [DVec3],
+        dof: &mut [Dof],
+        base: &[Dof],
+        inv_mass: &[f64],
+        push: &mut [DVec3],
+    ) -> Violation;
+    /// The contacts that acted in this projection, appended to `out`.
+    fn active(&self, _out: &mut Vec<ActiveContact>) {}
 }
 
 /// Reusable buffers for the projection.
@@ -113,8 +193,14 @@ pub struct Projector {
 }
 
 impl Projector {
-    /// Projects `y` (modified in place) onto `|eⁱ| = |ēⁱ|` for all edges;
-    /// `x_start` holds the positions at the start of the step (xₖ).
+    /// Fraction of an edge's free Newton diagonal below which the contacts'
+    /// restriction of its nodes is lifted ([`Self::newton_step`]).
+    pub const LOCKED_EDGE: f64 = 1e-3;
+
+    /// Projects `y` (modified in place) onto `|eⁱ| = |ēⁱ|` for all edges and
+    /// onto every position constraint (walls, self-contact); `x_start` holds
+    /// the positions at the start of the step (xₖ), `inv_mass` 1/mₖ, and
+    /// `push` collects the constraints' moves of each node.
     #[allow(clippy::too_many_arguments)]
     pub fn project(
         &mut self,
@@ -122,42 +208,51 @@ impl Projector {
         x_start: &[DVec3],
         rest: &[f64],
         dof: &[Dof],
-        method: ProjectionMethod,
-        tol: f64,
-        max_iter: u32,
-        mut walls: Option<&mut dyn PositionConstraint>,
+        inv_mass: &[f64],
+        settings: ProjectionSettings,
+        constraints: &mut [Option<&mut dyn PositionConstraint>],
+        push: &mut [DVec3],
     ) -> Result<ProjectionReport, ProjectionError> {
         let ne = rest.len();
         self.e.resize(ne, DVec3::ZERO);
         self.c.resize(ne, 0.0);
         self.dof.clear();
         self.dof.extend_from_slice(dof);
+        let ProjectionSettings { method, tol, max_iter } = settings;
         let mut symplectic = method == ProjectionMethod::Symplectic;
         if symplectic {
             self.e_start.clear();
             self.e_start.extend(x_start.windows(2).map(|w| w[1] - w[0]));
         }
-        if let Some(w) = walls.as_deref_mut() {
-            w.begin(y.len());
+        for c in constraints.iter_mut().flatten() {
+            c.begin(x_start, y, rest);
         }
         let mut iterations = 0;
         let mut fell_back = false;
         loop {
-            if let Some(w) = walls.as_deref_mut() {
-                w.enforce(y, &mut self.dof);
+            let mut left = Violation::NONE;
+            for c in constraints.iter_mut().flatten() {
+                left = left.max(c.enforce(y, &mut self.dof, dof, inv_mass, push));
             }
             let (residual, worst_edge) = self.residual(y, rest);
-            if residual <= tol {
+            if residual <= tol && left.overlap <= 0.0 {
                 return Ok(ProjectionReport { iterations, residual, worst_edge, fell_back });
             }
             if iterations >= max_iter {
+                if left.overlap > 0.0 {
+                    return Err(ProjectionError::ContactUnresolved {
+                        iterations,
+                        overlap: left.overlap,
+                        edges: left.edges,
+                    });
+                }
                 return Err(ProjectionError::NotConverged { iterations, residual, edge: worst_edge, tol });
             }
             if symplectic && 2 * iterations >= max_iter {
                 symplectic = false;
                 fell_back = true;
             }
-            self.newton_step(y, rest, symplectic)?;
+            self.newton_step(y, rest, dof, inv_mass, symplectic)?;
             iterations += 1;
         }
     }
@@ -190,24 +285,56 @@ impl Projector {
     /// `Jᵢ,ᵢ₊₁ = −4 eⁱ·Pᵢ₊₁dⁱ⁺¹/(|ēⁱ||ēⁱ⁺¹|)`,
     /// `Jᵢ₊₁,ᵢ = −4 eⁱ⁺¹·Pᵢ₊₁dⁱ/(|ēⁱ||ēⁱ⁺¹|)`, with `Pₖ` node k's filter,
     /// since `∂Cᵢ/∂xⁱ⁺¹ = 2eⁱ/|ēⁱ| = −∂Cᵢ/∂xⁱ`.
-    fn newton_step(&mut self, y: &mut [DVec3], rest: &[f64], symplectic: bool) -> Result<(), ProjectionError> {
+    ///
+    /// Contacts restrict the working filters (`base` are the boundary
+    /// conditions alone). Where that leaves an edge (almost) no direction in
+    /// which to change its length, `Jᵢᵢ` below [`Self::LOCKED_EDGE`] times
+    /// its value under `base` (a node held on a line by two contacts, next
+    /// to a clamped node), the restriction is lifted at that edge's nodes
+    /// for this iteration: the contacts are enforced again on positions in
+    /// the next one, whereas a near-zero pivot would throw the node far off.
+    fn newton_step(
+        &mut self,
+        y: &mut [DVec3],
+        rest: &[f64],
+        base: &[Dof],
+        inv_mass: &[f64],
+        symplectic: bool,
+    ) -> Result<(), ProjectionError> {
         let ne = rest.len();
+        {
+            let d = if symplectic { &self.e_start } else { &self.e };
+            for i in 0..ne {
+                if self.dof[i] == base[i] && self.dof[i + 1] == base[i + 1] {
+                    continue;
+                }
+                let diag = |f: &[Dof]| {
+                    let w = |k: usize| inv_mass[k] * self.e[i].dot(f[k].project(d[i]));
+                    w(i) + w(i + 1)
+                };
+                if diag(&self.dof) < Self::LOCKED_EDGE * diag(base) {
+                    self.dof[i] = base[i];
+                    self.dof[i + 1] = base[i + 1];
+                }
+            }
+        }
         let (e, dof) = (&self.e, &self.dof);
         let d = if symplectic { &self.e_start } else { &self.e };
+        // Node k's filter scaled by its inverse mass: Wₖ = wₖ Pₖ.
+        let wp = |k: usize, v: DVec3| inv_mass[k] * dof[k].project(v);
         let s = &mut self.system;
         s.reset(ne);
         for i in 0..ne {
-            let (p0, p1) = (dof[i], dof[i + 1]);
-            if p0.is_fixed() && p1.is_fixed() {
+            if dof[i].is_fixed() && dof[i + 1].is_fixed() {
                 s.diag[i] = 1.0;
                 continue;
             }
             let (ei, di) = (e[i], d[i]);
-            s.diag[i] = 4.0 / (rest[i] * rest[i]) * (ei.dot(p1.project(di)) + ei.dot(p0.project(di)));
+            s.diag[i] = 4.0 / (rest[i] * rest[i]) * (ei.dot(wp(i + 1, di)) + ei.dot(wp(i, di)));
             if i + 1 < ne {
                 let k = -4.0 / (rest[i] * rest[i + 1]);
-                s.upper[i] = k * ei.dot(p1.project(d[i + 1]));
-                s.lower[i] = k * e[i + 1].dot(p1.project(di));
+                s.upper[i] = k * ei.dot(wp(i + 1, d[i + 1]));
+                s.lower[i] = k * e[i + 1].dot(wp(i + 1, di));
             }
             s.rhs[i] = self.c[i];
         }
@@ -221,7 +348,7 @@ impl Projector {
             if k < ne {
                 g -= 2.0 * d[k] / rest[k] * dl[k];
             }
-            y[k] -= dof[k].project(g);
+            y[k] -= wp(k, g);
         }
         Ok(())
     }

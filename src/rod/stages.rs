@@ -17,10 +17,11 @@
 //!    at the new positions.
 
 use super::bending;
+use super::contact::projection::SelfContactProjector;
 use super::dof::Dof;
 use super::error::RodError;
 use super::frames;
-use super::projection::PositionConstraint;
+use super::projection::{ActiveContact, PositionConstraint, ProjectionSettings};
 use super::twist;
 use super::world::{Contact, RodWorld};
 use crate::math::DVec3;
@@ -83,12 +84,12 @@ impl Stage for VerletPredict {
         let h = w.dt;
         let kick = if self.started { h } else { 0.5 * h };
         self.started = true;
-        let hm = kick / w.rod.mass;
         w.x_prev.copy_from_slice(&w.rod.x);
         let rod = &mut w.rod;
         match &w.drag {
             None => {
                 for i in 0..rod.x.len() {
+                    let hm = kick / rod.mass[i];
                     let dof = rod.dof[i];
                     let v = dof.project(rod.v[i] + hm * w.force[i]);
                     rod.v[i] = v;
@@ -97,6 +98,7 @@ impl Stage for VerletPredict {
             }
             Some(d) => {
                 for i in 0..rod.x.len() {
+                    let hm = kick / rod.mass[i];
                     let (t, cp, cl) = (d.t[i], d.c_perp[i], d.c_par[i]);
                     let rhs = rod.v[i] + hm * (w.force[i] + d.f0[i]);
                     let v = match rod.dof[i] {
@@ -131,58 +133,99 @@ pub trait WallProjection: PositionConstraint + Send {
     fn queries(&self) -> u64;
 }
 
-/// Fast projection onto the inextensibility constraints (and walls).
+/// Fast projection onto the inextensibility constraints, and onto the
+/// walls and the rod's own surface when the scene has them.
 pub struct Project {
     /// Walls enforced by projection, if the scene has them.
     pub walls: Option<Box<dyn WallProjection>>,
+    /// Self-contact enforced by projection, if the scene has it.
+    pub self_contact: Option<Box<SelfContactProjector>>,
 }
 
 impl Stage for Project {
     fn name(&self) -> &'static str {
-        match self.walls {
-            Some(_) => "inextensibility_and_wall_projection",
-            None => "inextensibility_projection",
+        match (&self.walls, &self.self_contact) {
+            (None, None) => "inextensibility_projection",
+            (Some(_), None) => "inextensibility_and_wall_projection",
+            (None, Some(_)) => "inextensibility_and_contact_projection",
+            (Some(_), Some(_)) => "inextensibility_wall_and_contact_projection",
         }
     }
 
     fn run(&mut self, w: &mut RodWorld) -> Result<(), RodError> {
-        let before = self.walls.as_ref().map_or(0, |b| b.queries());
-        let walls = self.walls.as_deref_mut().map(|b| b as &mut dyn PositionConstraint);
+        let wall_queries = self.walls.as_ref().map_or(0, |b| b.queries());
+        let contact_queries = self.self_contact.as_ref().map_or(0, |c| c.queries());
+        let mut constraints: [Option<&mut dyn PositionConstraint>; 2] = [
+            self.walls.as_deref_mut().map(|b| b as &mut dyn PositionConstraint),
+            self.self_contact.as_deref_mut().map(|c| c as &mut dyn PositionConstraint),
+        ];
+        let contacts_on = constraints.iter().any(Option::is_some);
+        let n = w.rod.nodes();
+        w.inv_mass.clear();
+        w.inv_mass.extend(w.rod.mass.iter().zip(&w.rod.dof).map(|(m, d)| if d.is_fixed() { 0.0 } else { 1.0 / m }));
+        if contacts_on {
+            w.push.clear();
+            w.push.resize(n, DVec3::ZERO);
+        }
         let p = &w.params;
+        let settings =
+            ProjectionSettings { method: p.projection, tol: p.projection_tol, max_iter: p.projection_max_iter };
         w.projection = w.projector.project(
             &mut w.rod.x,
             &w.x_prev,
             &w.rod.rest,
             &w.rod.dof,
-            p.projection,
-            p.projection_tol,
-            p.projection_max_iter,
-            walls,
+            &w.inv_mass,
+            settings,
+            &mut constraints,
+            &mut w.push,
         )?;
         w.counters.projection_fallbacks += u64::from(w.projection.fell_back);
         w.counters.projection_iterations += u64::from(w.projection.iterations);
+        if contacts_on {
+            w.active.clear();
+            for c in constraints.iter().flatten() {
+                c.active(&mut w.active);
+            }
+        }
         if let Some(b) = &self.walls {
-            w.counters.wall_queries += b.queries() - before;
+            w.counters.wall_queries += b.queries() - wall_queries;
             w.contacts.clear();
             b.contacts(&w.rod.x, &mut w.contacts);
+        }
+        if let Some(c) = &self.self_contact {
+            w.self_gap = c.min_gap(&w.rod.x);
+            w.counters.self_contact_queries += c.queries() - contact_queries;
+            w.self_contacts.clear();
+            w.self_contacts.extend(c.contacts().copied());
         }
         Ok(())
     }
 }
 
-/// `vₖ₊₁ = (xₖ₊₁ − xₖ)/h` (Goldenthal Alg. 1), then, for nodes in contact
-/// with a projection wall, the velocity into the wall is removed (paper
-/// §2.2.4: the wall stops the node), and so is the velocity the wall's own
-/// push (`depth/h` along the normal) would give: the push corrects a
-/// position, it must not launch the node. Without that, a node that starts
-/// a step inside the clearance (a clamp at a grazing angle to the wall, a
-/// node inserted by growth) left with `depth/h`: 26 length units per time
-/// unit for a 0.026 overlap at h = 1e-3, and the run diverged.
+/// `vₖ₊₁ = (xₖ₊₁ − xₖ)/h` (Goldenthal Alg. 1), then, with contacts that act
+/// inside the projection (walls, self-contact), inelastic contact:
+/// 1. the contacts' own position corrections are removed, `vₖ₊₁ −= pushₖ/h`:
+///    a push corrects a position (a node that started the step inside a
+///    wall's clearance, or a pair that started overlapping), it must not
+///    launch the node, however many times it was pushed in the step;
+/// 2. for each contact whose relative normal velocity `n·Σ bₖ vₖ` is
+///    negative (approaching), the smallest mass-weighted velocity change
+///    that makes it zero, `Δvₖ = −wₖ Pₖ(bₖ n) (n·Σ bₖ vₖ)/Σ wₖ bₖ² n·Pₖ n`
+///    (paper §2.2.4: the wall stops the node); with friction μ, the
+///    relative tangential velocity is then reduced by at most μ times that
+///    normal change (Coulomb). Two Gauss–Seidel passes over the contacts.
+///
+/// Every change only removes relative velocity along a contact or against
+/// sliding, so contacts never add kinetic energy.
 #[derive(Debug, Default)]
 pub struct VelocityUpdate {
-    /// Whether contacts with projection walls zero the normal velocity.
-    pub walls: bool,
+    /// Whether contacts act inside the projection.
+    pub contacts: bool,
 }
+
+/// Passes of the inelastic velocity projection over the contacts.
+const VELOCITY_PASSES: usize = 2;
 
 impl Stage for VelocityUpdate {
     fn name(&self) -> &'static str {
@@ -192,20 +235,59 @@ impl Stage for VelocityUpdate {
     fn run(&mut self, w: &mut RodWorld) -> Result<(), RodError> {
         let inv_h = 1.0 / w.dt;
         let rod = &mut w.rod;
-        for ((v, x), x0) in rod.v.iter_mut().zip(&rod.x).zip(&w.x_prev) {
-            *v = (*x - *x0) * inv_h;
-        }
-        if self.walls {
-            for c in &w.contacts {
-                let v = &mut rod.v[c.node];
-                let vn = c.normal.dot(*v);
-                let target = (vn - c.depth * inv_h).max(0.0);
-                *v += c.normal * (target - vn);
+        if self.contacts {
+            for (((v, x), x0), p) in rod.v.iter_mut().zip(&rod.x).zip(&w.x_prev).zip(&w.push) {
+                *v = (*x - *x0 - *p) * inv_h;
+            }
+            for _ in 0..VELOCITY_PASSES {
+                for c in &w.active {
+                    inelastic_impulse(c, &mut rod.v, &w.inv_mass, &rod.dof);
+                }
+            }
+        } else {
+            for ((v, x), x0) in rod.v.iter_mut().zip(&rod.x).zip(&w.x_prev) {
+                *v = (*x - *x0) * inv_h;
             }
         }
         rod.time += w.dt;
         w.counters.steps += 1;
         Ok(())
+    }
+}
+
+/// Removes the approaching relative normal velocity of one contact (and,
+/// with friction, up to μ times as much tangential velocity).
+#[inline]
+fn inelastic_impulse(c: &ActiveContact, v: &mut [DVec3], inv_mass: &[f64], dof: &[Dof]) {
+    let (nodes, b, n) = (&c.nodes[..c.count], &c.weights[..c.count], c.normal);
+    let rel: DVec3 = nodes.iter().zip(b).map(|(k, bk)| *bk * v[*k]).sum();
+    let vn = n.dot(rel);
+    if vn >= 0.0 {
+        return;
+    }
+    let denom: f64 = nodes.iter().zip(b).map(|(k, bk)| inv_mass[*k] * bk * bk * n.dot(dof[*k].project(n))).sum();
+    if !(denom > 0.0) {
+        return;
+    }
+    let jn = -vn / denom;
+    for (k, bk) in nodes.iter().zip(b) {
+        v[*k] += jn * inv_mass[*k] * *bk * dof[*k].project(n);
+    }
+    if c.friction > 0.0 {
+        let rel: DVec3 = nodes.iter().zip(b).map(|(k, bk)| *bk * v[*k]).sum();
+        let vt = rel - n * n.dot(rel);
+        let speed = vt.length();
+        if speed > 0.0 {
+            let t = vt / speed;
+            let dt: f64 = nodes.iter().zip(b).map(|(k, bk)| inv_mass[*k] * bk * bk * t.dot(dof[*k].project(t))).sum();
+            if dt > 0.0 {
+                // Coulomb: the tangential impulse is at most μ times the normal one.
+                let jt = (speed / dt).min(c.friction * jn);
+                for (k, bk) in nodes.iter().zip(b) {
+                    v[*k] -= jt * inv_mass[*k] * *bk * dof[*k].project(t);
+                }
+            }
+        }
     }
 }
 

@@ -55,8 +55,12 @@ pub struct Rod {
     /// `d1` at edge n, tracked across steps so that many turns of imposed
     /// twist are counted correctly \[rad\].
     pub end_holonomy: f64,
-    /// Mass per node m.
-    pub mass: f64,
+    /// Mass per unit length ρₗ: node masses follow the rest lengths.
+    pub line_density: f64,
+    /// Node masses `mₖ = ρₗ (|ēᵏ⁻¹| + |ēᵏ|)/2`, half an edge's at the ends
+    /// (the Voronoi lengths), so that refining the rod or growing it keeps
+    /// the mass per unit length ([`Rod::update_masses`]).
+    pub mass: Vec<f64>,
     /// Simulated time.
     pub time: f64,
 }
@@ -84,9 +88,26 @@ impl Rod {
         self.x.windows(2).map(|w| (w[1] - w[0]).length()).sum()
     }
 
-    /// Kinetic energy ½ m Σ |vⁱ|².
+    /// Kinetic energy ½ Σ mᵢ |vⁱ|².
     pub fn kinetic_energy(&self) -> f64 {
-        0.5 * self.mass * self.v.iter().map(|v| v.length_squared()).sum::<f64>()
+        0.5 * self.mass.iter().zip(&self.v).map(|(m, v)| m * v.length_squared()).sum::<f64>()
+    }
+
+    /// Total mass Σ mᵢ = ρₗ Σ |ēⁱ|.
+    pub fn total_mass(&self) -> f64 {
+        self.mass.iter().sum()
+    }
+
+    /// Sets the node masses from the rest lengths: `mₖ = ρₗ (|ēᵏ⁻¹| + |ēᵏ|)/2`.
+    pub fn update_masses(&mut self) {
+        let n = self.x.len();
+        self.mass.resize(n, 0.0);
+        let rho = self.line_density;
+        for k in 0..n {
+            let left = if k > 0 { self.rest[k - 1] } else { 0.0 };
+            let right = if k + 1 < n { self.rest[k] } else { 0.0 };
+            self.mass[k] = 0.5 * rho * (left + right);
+        }
     }
 
     /// Reserves room for `nodes` nodes so that growth never reallocates
@@ -98,6 +119,7 @@ impl Rod {
         self.dof.reserve(extra);
         self.theta.reserve(extra);
         self.rest.reserve(extra);
+        self.mass.reserve(extra);
     }
 
     /// Index and description of the first non-finite entry, if any.

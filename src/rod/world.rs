@@ -4,10 +4,11 @@
 //! Stages (see [`super::stages`]) are functions of this world; the world
 //! itself holds no behaviour beyond bookkeeping.
 
+use super::contact::Pair;
 use super::dof::Dof;
 use super::geometry::Geometry;
 use super::params::RodParams;
-use super::projection::{ProjectionReport, Projector};
+use super::projection::{ActiveContact, ProjectionReport, Projector};
 use super::state::Rod;
 use super::twist::{TwistReport, TwistSolver};
 use crate::math::DVec3;
@@ -122,6 +123,9 @@ pub struct Counters {
     pub twist_iterations: u64,
     /// Nodes inserted by growth.
     pub nodes_inserted: u64,
+    /// Self-contact queries: segment pairs tested by the narrow phase (plus
+    /// one per broad phase), zero without the `self_contact` effect.
+    pub self_contact_queries: u64,
 }
 
 /// The rod world a pipeline steps.
@@ -151,6 +155,19 @@ pub struct RodWorld {
     pub twist: TwistReport,
     /// Wall contacts of the last step.
     pub contacts: Vec<Contact>,
+    /// Self-contact pairs that acted in the last step (at the step's start
+    /// positions: edges, closest-point parameters, normal).
+    pub self_contacts: Vec<Pair>,
+    /// The smallest gap `d − 2r` between two edges that may touch, after the
+    /// last step (+∞ when no pair is near; only with self-contact).
+    pub self_gap: f64,
+    /// Contacts that acted in the last projection, for the velocity update.
+    pub active: Vec<ActiveContact>,
+    /// Per node, the sum of the contacts' position corrections of the last
+    /// projection (removed from the velocity: a push corrects a position).
+    pub push: Vec<DVec3>,
+    /// Inverse node masses, 1/mₖ (scratch of the projection).
+    pub inv_mass: Vec<f64>,
     /// Work counters.
     pub counters: Counters,
     /// Whether twist is simulated (the `twist` effect).
@@ -171,6 +188,8 @@ impl RodWorld {
         let extra = nodes.saturating_sub(self.rod.nodes());
         self.force.reserve(extra);
         self.x_prev.reserve(extra);
+        self.push.reserve(extra);
+        self.inv_mass.reserve(extra);
         self.dof_scratch.reserve(nodes);
         if let Some(d) = &mut self.drag {
             d.c_perp.reserve(extra);
@@ -185,6 +204,8 @@ impl RodWorld {
         let n = self.rod.nodes();
         self.force.resize(n, DVec3::ZERO);
         self.x_prev.resize(n, DVec3::ZERO);
+        self.push.resize(n, DVec3::ZERO);
+        self.inv_mass.resize(n, 0.0);
         if let Some(d) = &mut self.drag {
             d.resize(n);
         }

@@ -10,8 +10,8 @@
 
 use super::{WallGeometry, WallOutline, WallQuery, from_parry, to_parry};
 use glam::DVec3;
-use parry3d::query::PointQuery;
-use parry3d::shape::Cuboid;
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::Cuboid;
 
 struct Part {
     min: DVec3,

@@ -1,13 +1,15 @@
 //! Walls that confine a rod: tubes (with an optional stenosis or
-//! junction) and rectangular channels, built on parry3d shapes, and the two
+//! junction) and rectangular channels, built on parry3d shapes in double
+//! precision (`parry3d-f64`: contact normals stay exact for overlaps far
+//! below f32's 1e-7 of the scene size), and the two
 //! treatments of paper §2.2.4: a penalty force pushing nodes back inside,
 //! or projection onto the effective wall (`r_t − r_filament`) with the
 //! normal velocity removed.
 //!
 //! What is modelled: point contact of the rod's nodes with a rigid,
 //! frictionless wall, with the rod's radius as clearance. What is not:
-//! contact of edges between nodes (nodes are closer together than the
-//! rod's radius in every bundled scene), friction, adhesion.
+//! contact of edges between nodes (an edge's midpoint may graze the wall by
+//! its sagitta), friction, adhesion.
 
 pub mod channel;
 pub mod penalty;
@@ -67,14 +69,14 @@ pub enum Treatment {
     Projection,
 }
 
-/// Converts to parry's (f32) vector type.
+/// Converts to parry's vector type (f64; parry's glam is another version).
 #[inline]
-pub(crate) fn to_parry(p: DVec3) -> parry3d::math::Vector {
-    parry3d::math::Vector::new(p.x as f32, p.y as f32, p.z as f32)
+pub(crate) fn to_parry(p: DVec3) -> parry3d_f64::math::Vector {
+    parry3d_f64::math::Vector::new(p.x, p.y, p.z)
 }
 
-/// Converts from parry's (f32) vector type.
+/// Converts from parry's vector type.
 #[inline]
-pub(crate) fn from_parry(p: parry3d::math::Vector) -> DVec3 {
-    DVec3::new(f64::from(p.x), f64::from(p.y), f64::from(p.z))
+pub(crate) fn from_parry(p: parry3d_f64::math::Vector) -> DVec3 {
+    DVec3::new(p.x, p.y, p.z)
 }

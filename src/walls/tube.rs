@@ -4,15 +4,15 @@
 //!
 //! The wall is the radius profile `R(z)`, a parry3d `Polyline` in the
 //! meridian half-plane `(r, z)`; a 3D point is queried through its
-//! meridian coordinates, so the distance is exact for any profile made of
-//! straight pieces (parry works in f32: distances carry a relative error of
-//! about 1e-7 of the tube size). Beyond the tube's ends the profile is
-//! continued at the end radius, so clamped ends just outside stay confined.
+//! meridian coordinates, so the distance is exact (to double precision) for
+//! any profile made of straight pieces. Beyond the tube's ends the profile
+//! is continued at the end radius, so clamped ends just outside stay
+//! confined.
 
 use super::{WallGeometry, WallOutline, WallQuery, from_parry};
 use glam::DVec3;
-use parry3d::query::PointQuery;
-use parry3d::shape::Polyline;
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::Polyline;
 use serde::{Deserialize, Serialize};
 
 /// A narrowed section of the tube (`[tube.stenosis]`).
@@ -119,7 +119,7 @@ pub struct TubeWall {
 impl TubeWall {
     /// Builds the wall from a radius profile.
     pub fn new(profile: TubeProfile, length: f64) -> Self {
-        let verts = profile.points.iter().map(|&(z, r)| parry3d::math::Vector::new(r as f32, z as f32, 0.0)).collect();
+        let verts = profile.points.iter().map(|&(z, r)| parry3d_f64::math::Vector::new(r, z, 0.0)).collect();
         let meridian = Polyline::new(verts, None);
         let min_radius = profile.min_radius();
         Self { profile, meridian, min_radius, length }
@@ -135,7 +135,14 @@ impl WallGeometry for TubeWall {
     fn query(&self, p: DVec3) -> WallQuery {
         let r = (p.x * p.x + p.y * p.y).sqrt();
         let radial = if r > 1e-300 { DVec3::new(p.x / r, p.y / r, 0.0) } else { DVec3::X };
-        let q = parry3d::math::Vector::new(r as f32, p.z as f32, 0.0);
+        let (first, last) = (self.profile.points[0], self.profile.points[self.profile.points.len() - 1]);
+        if p.z <= first.0 || p.z >= last.0 {
+            // Beyond the meridian polyline the wall is its straight
+            // continuation (module docs); the polyline's end vertex is not.
+            let rw = if p.z <= first.0 { first.1 } else { last.1 };
+            return WallQuery { distance: rw - r, point: radial * rw + DVec3::Z * p.z, normal: -radial };
+        }
+        let q = parry3d_f64::math::Vector::new(r, p.z, 0.0);
         let proj = from_parry(self.meridian.project_local_point(q, false).point);
         let (rw, zw) = (proj.x, proj.y);
         let inside = r < self.profile.radius_at(p.z);
@@ -185,6 +192,21 @@ mod tests {
         assert!((out.distance + 0.5).abs() < 1e-6 && (out.normal - DVec3::new(0.0, -1.0, 0.0)).length() < 1e-6);
         assert!(w.surely_clear(DVec3::new(0.5, 0.5, 1.0), 0.2));
         assert!(!w.surely_clear(DVec3::new(1.9, 0.0, 1.0), 0.2));
+    }
+
+    /// Far beyond the ends (past the meridian polyline) the wall is still
+    /// the cylinder of the end radius.
+    #[test]
+    fn the_wall_continues_beyond_the_ends() {
+        let w = TubeWall::new(TubeProfile::new(1.0, 20.0, None), 20.0);
+        for z in [-30.0, -1.5, 21.5, 45.0] {
+            let q = w.query(DVec3::new(0.0, 0.9, z));
+            assert!((q.distance - 0.1).abs() < 1e-12, "z = {z}: {q:?}");
+            assert!(
+                (q.normal + DVec3::Y).length() < 1e-12 && (q.point - DVec3::new(0.0, 1.0, z)).length() < 1e-12,
+                "{q:?}"
+            );
+        }
     }
 
     #[test]

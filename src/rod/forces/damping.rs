@@ -18,10 +18,11 @@ impl Stage for Damping {
     }
 
     fn run(&mut self, w: &mut RodWorld) -> Result<(), RodError> {
-        let c = self.rate * w.rod.mass;
         if let Some(d) = &mut w.drag {
-            d.c_perp.iter_mut().for_each(|x| *x += c);
-            d.c_par.iter_mut().for_each(|x| *x += c);
+            for ((cp, cl), m) in d.c_perp.iter_mut().zip(d.c_par.iter_mut()).zip(&w.rod.mass) {
+                *cp += self.rate * m;
+                *cl += self.rate * m;
+            }
         }
         Ok(())
     }

@@ -18,12 +18,13 @@ impl Stage for Gravity {
     }
 
     fn run(&mut self, w: &mut RodWorld) -> Result<(), RodError> {
-        let f = w.rod.mass * self.g;
-        w.force.iter_mut().for_each(|fi| *fi += f);
+        for (fi, m) in w.force.iter_mut().zip(&w.rod.mass) {
+            *fi += *m * self.g;
+        }
         Ok(())
     }
 
     fn potential(&self, w: &RodWorld) -> f64 {
-        -w.rod.mass * w.rod.x.iter().map(|x| self.g.dot(*x)).sum::<f64>()
+        -w.rod.mass.iter().zip(&w.rod.x).map(|(m, x)| m * self.g.dot(*x)).sum::<f64>()
     }
 }

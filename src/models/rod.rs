@@ -9,7 +9,7 @@ use crate::math::DVec3;
 use crate::preset::{Effect, SceneSpec, ViewParams};
 use crate::rod::forces::{CoxCoefficients, CoxDrag, Damping, EndLoad, Gravity};
 use crate::rod::growth::Growth;
-use crate::rod::{Contact, RodEffects, RodError, RodPipeline, StageError};
+use crate::rod::{Contact, RodEffects, RodError, RodPipeline, StageError, reaction};
 use crate::sim::{Model, SimError};
 use crate::viz::{Item, Layout, Panel3D};
 use crate::walls::{BoxUnionWall, Treatment, TubeProfile, TubeWall, WallGeometry, WallPenalty, WallProjector};
@@ -90,7 +90,8 @@ pub struct CornerMetrics {
 /// penalty walls `2√(m/k)`. Drag and damping are implicit and do not limit it.
 ///
 /// Twist: with the `twist` effect and clamps turned by a total angle Φ
-/// (twist density τ = Φ/L, twisting moment βτ), the explicit holonomy force
+/// (the largest over the run: `twist_angle`, `twist_rate` and the ramped
+/// `twist_turns`; twist density τ = Φ/L, twisting moment βτ), the explicit holonomy force
 /// stiffens the grid-scale modes. The bending limit is divided by
 /// `1 + 2.5 βτΔ/α` ([`TWIST_STIFFENING`]), a bound fitted to the measured
 /// divergence thresholds of the twisted shaft (`presets/hard/twist_far.toml`,
@@ -107,9 +108,12 @@ pub fn stable_step(scene: &SceneSpec) -> Option<(f64, &'static str)> {
     let h_bend = rod.bending_step_limit_for(d);
     let mut best = (h_bend, "bending (2/√(16α/(mΔ³)))");
     if scene.has(Effect::Twist) {
-        // The largest imposed twist over the run (clamps turned at a rate wind on).
+        // The largest imposed twist over the run (clamps turned at a rate
+        // or along a ramp wind on).
         let t_end = p.steps as f64 * p.dt;
-        let angle = |e: &crate::rod::EndParams| e.twist_angle + e.twist_rate * t_end;
+        let angle = |e: &crate::rod::EndParams| {
+            e.twist_angle + e.twist_rate * t_end + std::f64::consts::TAU * e.twist_turns * e.ramp().value(t_end)
+        };
         // Twist is stored only between two clamps; a free end lets it out.
         let phi = if rod.clamped_ends() == 2 { (angle(&rod.end) - angle(&rod.start)).abs() } else { 0.0 };
         let g = rod.beta * phi / rod.length * d / rod.alpha;
@@ -180,6 +184,13 @@ pub fn drag_groups(scene: &SceneSpec) -> Option<DragGroups> {
         advection: l / u,
     })
 }
+
+/// Reaction metrics of a held start: |force|, axial force (tension > 0),
+/// |moment| about the clamp point, axial moment; see [`reaction::EndReaction`].
+pub const START_REACTION: [&str; 4] = ["start_force", "start_force_axial", "start_moment", "start_moment_axial"];
+
+/// The same at the far end (`[rod.end]`).
+pub const END_REACTION: [&str; 4] = ["end_force", "end_force_axial", "end_moment", "end_moment_axial"];
 
 /// Factor of the twist term in [`stable_step`] (measured, see there).
 pub const TWIST_STIFFENING: f64 = 2.5;
@@ -452,6 +463,16 @@ impl RodModel {
             ("tip_displacement", (tip - self.tip0).length()),
             ("nodes", x.len() as f64),
         ];
+        for (names, start) in [(START_REACTION, true), (END_REACTION, false)] {
+            if let Some(r) = reaction::end_reaction(w, start) {
+                m.extend(names.into_iter().zip([
+                    r.force.length(),
+                    r.axial_force(),
+                    r.moment.length(),
+                    r.axial_moment(),
+                ]));
+            }
+        }
         if self.wall.is_some() {
             m.push(("wall_contact_fraction", contacts.len() as f64 / x.len() as f64));
             m.push(("wall_penetration", self.wall_penetration()));
@@ -631,6 +652,12 @@ impl Model for RodModel {
         m.insert("max_constraint_residual".into(), json!(self.max_residual));
         if self.walls_on {
             m.insert("max_wall_penetration".into(), json!(self.max_penetration));
+        }
+        for (key, start) in [("start", true), ("end", false)] {
+            if let Some(r) = reaction::end_reaction(&self.pipe.world, start) {
+                m.insert(format!("{key}_force_vector"), json!(r.force.to_array()));
+                m.insert(format!("{key}_moment_vector"), json!(r.moment.to_array()));
+            }
         }
         m.insert("velocity_evals".into(), json!(c.velocity_evals));
         m.insert("wall_queries".into(), json!(c.wall_queries));

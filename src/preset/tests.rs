@@ -167,3 +167,72 @@ fn a_bad_residual_strain_is_an_input_error_with_its_line() {
     assert_eq!(line(&e), Some(10), "{e}");
     assert!(from_text("t", "t.toml", &text.replace("-inf", "0.1"), vec![]).is_ok());
 }
+
+/// `GOOD` with both ends clamped and the far end's table replaced by `end`.
+fn with_end(end: &str) -> String {
+    GOOD.replace(
+        "[rod.end]\nkind = \"clamped\"\ntwist_angle = 1.0\n",
+        &format!("[rod.start]\nkind = \"clamped\"\n\n[rod.end]\n{end}\n"),
+    )
+}
+
+#[test]
+fn end_motion_reads_naturally_and_keeps_the_old_twist_keys() {
+    let s = from_text(
+        "t",
+        "t.toml",
+        &with_end(
+            "kind = \"clamped\"\ntwist_angle = 0.5\ndisplacement = [0.0, 0.0, -0.1]\ntwist_turns = 2.0\nramp_time = 5.0\nramp = \"linear\"",
+        ),
+        vec![],
+    )
+    .unwrap();
+    let e = s.preset.rod.unwrap().end;
+    assert_eq!((e.displacement, e.twist_turns, e.ramp_time, e.twist_angle), ([0.0, 0.0, -0.1], 2.0, Some(5.0), 0.5));
+    assert_eq!(e.ramp, crate::rod::RampShape::Linear);
+    let again = from_text("t", "t.toml", &s.to_toml(), vec![]).unwrap();
+    assert_eq!(again.preset, s.preset);
+}
+
+#[test]
+fn bad_end_motion_is_an_input_error_naming_the_key() {
+    let cases = [
+        // A ramp of zero or negative duration, or none for a ramped motion.
+        ("kind = \"clamped\"\ndisplacement = [0.0, 0.0, -0.1]\nramp_time = 0.0", "rod.end.ramp_time", Some(19)),
+        ("kind = \"clamped\"\ntwist_turns = 1.0\nramp_time = -2.0", "rod.end.ramp_time", Some(19)),
+        ("kind = \"clamped\"\ntwist_turns = 1.0", "rod.end.ramp_time", None),
+        // End motion of a free end; twist of a pinned one.
+        ("kind = \"free\"\ndisplacement = [0.0, 0.1, 0.0]\nramp_time = 1.0", "rod.end.displacement", Some(18)),
+        ("kind = \"pinned\"\ntwist_turns = 1.0\nramp_time = 1.0", "rod.end.twist_turns", Some(18)),
+        // Pulling the ends apart, or sideways: the inextensible rod would stretch.
+        ("kind = \"clamped\"\ndisplacement = [0.0, 0.0, 0.01]\nramp_time = 1.0", "rod.end.displacement", Some(18)),
+        ("kind = \"clamped\"\ndisplacement = [0.05, 0.0, 0.0]\nramp_time = 1.0", "rod.end.displacement", Some(18)),
+    ];
+    for (end, key, line_no) in cases {
+        let e = err(&with_end(end));
+        assert_eq!(e.key.as_deref(), Some(key), "{end}: {e}");
+        assert_eq!(line(&e), line_no, "{end}: {e}");
+    }
+    // Compressing, or compressing and shifting within the slack, is fine.
+    for end in [
+        "kind = \"clamped\"\ndisplacement = [0.0, 0.0, -0.1]\nramp_time = 1.0",
+        "kind = \"clamped\"\ndisplacement = [0.2, 0.0, -0.1]\nramp_time = 1.0",
+        "kind = \"pinned\"\ndisplacement = [0.0, 0.3, -0.2]\nramp_time = 1.0",
+    ] {
+        from_text("t", "t.toml", &with_end(end), vec![]).unwrap_or_else(|e| panic!("{end}: {e}"));
+    }
+}
+
+#[test]
+fn ends_ramped_at_different_speeds_are_checked_along_the_way() {
+    // Both ends shift sideways by the same vector: no stretch at the end of
+    // the ramps, but the fast start is 0.06 ahead of the slow end half-way.
+    let text = GOOD.replace(
+        "[rod.end]\nkind = \"clamped\"\ntwist_angle = 1.0\n",
+        "[rod.start]\nkind = \"clamped\"\ndisplacement = [0.1, 0.0, 0.0]\nramp_time = 1.0\n\n\
+         [rod.end]\nkind = \"clamped\"\ndisplacement = [0.1, 0.0, 0.0]\nramp_time = 4.0\n",
+    );
+    let e = err(&text);
+    assert_eq!(e.key.as_deref(), Some("rod.end.displacement"), "{e}");
+    assert!(e.message.contains("cannot stretch"), "{e}");
+}

@@ -1,9 +1,10 @@
 //! Building the initial rod from its parameters (paper §2.2.7,
 //! "Initialization"): node positions, reference lengths, boundary
-//! conditions, the Bishop frame at edge 0 and the clamps.
+//! conditions, the Bishop frame at edge 0, the clamps and the end drives.
 
 use super::dof::Dof;
-use super::params::{EndKind, RodParams};
+use super::ends::{EndDrive, held_node};
+use super::params::{EndKind, EndParams, RodParams};
 use super::state::{Clamp, Rod};
 use crate::math::{DVec3, any_perpendicular};
 use rand::Rng;
@@ -68,11 +69,23 @@ pub fn build_rod(p: &RodParams, rng: &mut impl Rng) -> Rod {
     let u0 = any_perpendicular(t0);
     let tn = (x[nodes - 1] - x[nodes - 2]).normalize();
 
-    let clamp = |e: &super::params::EndParams, t: DVec3, d: DVec3| {
+    let clamp = |e: &EndParams, t: DVec3, d: DVec3| {
         e.kind.is_clamp().then(|| Clamp {
             d1: (d - t * t.dot(d)).normalize(),
             angle0: e.twist_angle,
             rate: e.twist_rate,
+            turn: std::f64::consts::TAU * e.twist_turns,
+            ramp: e.ramp(),
+        })
+    };
+    let drive = |e: &EndParams, start: bool| {
+        let held = e.fixed_nodes();
+        (e.is_displaced() && held > 0).then(|| {
+            let mut x0 = [DVec3::ZERO; 2];
+            for (k, xk) in x0.iter_mut().enumerate().take(held) {
+                *xk = x[held_node(start, k, nodes)];
+            }
+            EndDrive { held, x0, displacement: DVec3::from_array(e.displacement), ramp: e.ramp() }
         })
     };
     let clamp_start = clamp(&p.start, t0, u0);
@@ -80,6 +93,7 @@ pub fn build_rod(p: &RodParams, rng: &mut impl Rng) -> Rod {
     // initial shape, so that the rod starts with only the imposed twist.
     let un = bishop_end(&x, u0);
     let clamp_end = clamp(&p.end, tn, un);
+    let (drive_start, drive_end) = (drive(&p.start, true), drive(&p.end, false));
 
     Rod {
         v: vec![DVec3::ZERO; nodes],
@@ -91,6 +105,8 @@ pub fn build_rod(p: &RodParams, rng: &mut impl Rng) -> Rod {
         t0,
         clamp_start,
         clamp_end,
+        drive_start,
+        drive_end,
         end_holonomy: 0.0,
         mass: p.mass,
         time: 0.0,

@@ -7,7 +7,8 @@
 //! energydiscrete) with the twist angles in quasistatic equilibrium; node
 //! dynamics by a symplectic Verlet step followed by a fast manifold
 //! projection onto the inextensibility constraints; clamped, sliding,
-//! pinned and free ends with imposed end rotation; and external effects
+//! pinned and free ends, with end rotation and translation prescribed as
+//! ramps in time and the reaction force and moment at each held end; and external effects
 //! (gravity, point loads, damping, Cox slender-body drag, walls, growth)
 //! added as stages.
 //!
@@ -23,11 +24,13 @@
 //!   energydiscrete, quasistaticdiscrete);
 //! - Verlet prediction and velocity update: [`stages`] (eqs. newtondiscrete, verlet);
 //! - inextensibility projection: [`projection`] (eqs. multipliers, multipliers2);
+//! - prescribed end motion: [`ends`]; reactions at the held ends: [`reaction`];
 //! - external forces: [`forces`]; growth: [`growth`].
 
 pub mod bending;
 pub mod build;
 pub mod dof;
+pub mod ends;
 pub mod error;
 pub mod forces;
 pub mod frames;
@@ -36,6 +39,7 @@ pub mod growth;
 pub mod params;
 pub mod pipeline;
 pub mod projection;
+pub mod reaction;
 pub mod stages;
 pub mod state;
 pub mod twist;
@@ -45,6 +49,7 @@ pub mod world;
 mod tests;
 
 pub use dof::Dof;
+pub use ends::{Ramp, RampShape};
 pub use error::RodError;
 pub use params::{EndKind, EndParams, InitialShape, RodParams};
 pub use pipeline::{RodEffects, RodPipeline, StageError};

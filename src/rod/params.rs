@@ -9,6 +9,7 @@
 //! lengths in units of λ and time in units of T_elast; the preset layer
 //! converts physical inputs to it and prints both.
 
+use super::ends::{Ramp, RampShape};
 use super::projection::ProjectionMethod;
 use crate::check::{self, Invalid};
 use serde::{Deserialize, Serialize};
@@ -103,6 +104,12 @@ impl EndKind {
 }
 
 /// One end of the rod (`[rod.start]`, `[rod.end]`).
+///
+/// The end's rotation about its tangent (the rod's direction there, from
+/// start to end) at time t is
+/// `twist_angle + twist_rate · t + 2π · twist_turns · r(t / ramp_time)`
+/// and its held nodes are translated by `displacement · r(t / ramp_time)`,
+/// with the ramp `r` of [`crate::rod::ends`] (`ramp`: `smooth` or `linear`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EndParams {
@@ -113,6 +120,80 @@ pub struct EndParams {
     pub twist_angle: f64,
     /// Imposed rotation rate of a clamped end [rad per time unit]. Default 0.
     pub twist_rate: f64,
+    /// Rotation of a clamped end about its tangent added over the ramp
+    /// [turns, 1 = 2π rad]. Default 0.
+    pub twist_turns: f64,
+    /// Translation of a clamped or pinned end reached at the end of the
+    /// ramp \[length\]; both nodes of a clamped end edge move together, so
+    /// the end tangent is kept. Default [0, 0, 0].
+    pub displacement: [f64; 3],
+    /// Duration of the ramp of `twist_turns` and `displacement` \[time\];
+    /// required (> 0) with either.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ramp_time: Option<f64>,
+    /// Shape of the ramp: `smooth` (3u² − 2u³, starts and stops at rest;
+    /// default) or `linear`.
+    pub ramp: RampShape,
+}
+
+impl EndParams {
+    /// True when the end is translated.
+    pub fn is_displaced(&self) -> bool {
+        self.displacement.iter().any(|c| *c != 0.0)
+    }
+
+    /// True when the end has something to ramp.
+    pub fn has_ramp_motion(&self) -> bool {
+        self.is_displaced() || self.twist_turns != 0.0
+    }
+
+    /// The end's ramp (a unit ramp when none was given: nothing moves along it).
+    pub fn ramp(&self) -> Ramp {
+        Ramp { time: self.ramp_time.unwrap_or(1.0), shape: self.ramp }
+    }
+
+    /// Number of nodes the end holds fixed in space (2 clamped, 1 pinned, 0 otherwise).
+    pub fn fixed_nodes(&self) -> usize {
+        match self.kind {
+            EndKind::Clamped => 2,
+            EndKind::Pinned => 1,
+            _ => 0,
+        }
+    }
+
+    fn validate(&self) -> Result<(), Invalid> {
+        check::finite("twist_angle", self.twist_angle)?;
+        check::finite("twist_rate", self.twist_rate)?;
+        check::finite("twist_turns", self.twist_turns)?;
+        for (k, c) in self.displacement.iter().enumerate() {
+            check::finite(&format!("displacement[{k}]"), *c)?;
+        }
+        if !self.kind.is_clamp() && (self.twist_angle != 0.0 || self.twist_rate != 0.0 || self.twist_turns != 0.0) {
+            let key = if self.twist_turns != 0.0 { "twist_turns" } else { "twist_rate" };
+            return Err(Invalid::new(
+                key,
+                format!("{:?} end with imposed twist", self.kind),
+                "imposed twist only on a `clamped` or `sliding_clamp` end",
+            ));
+        }
+        if self.is_displaced() && self.fixed_nodes() == 0 {
+            return Err(Invalid::new(
+                "displacement",
+                format!("{:?} on a {:?} end", self.displacement, self.kind),
+                "a displacement only of a `clamped` or `pinned` end (a free, roller or sliding end has nothing \
+                 held to move)",
+            ));
+        }
+        match self.ramp_time {
+            Some(t) if !(t.is_finite() && t > 0.0) => {
+                Err(Invalid::new("ramp_time", t, "a finite ramp duration > 0 (an end cannot jump)"))
+            }
+            None if self.has_ramp_motion() => {
+                Err(Invalid::new("ramp_time", "no value", "a ramp duration > 0 for `displacement` / `twist_turns`"))
+            }
+            _ => Ok(()),
+        }
+    }
 }
 
 /// Initial shape (`[rod.initial]`): a straight rod along `direction` from
@@ -194,15 +275,7 @@ impl RodParams {
             return Err(Invalid::new("twist_max_iter", 0, "an integer >= 1"));
         }
         for (name, e) in [("start", &self.start), ("end", &self.end)] {
-            check::finite("twist_angle", e.twist_angle).map_err(|x| x.within(name))?;
-            check::finite("twist_rate", e.twist_rate).map_err(|x| x.within(name))?;
-            if !e.kind.is_clamp() && (e.twist_angle != 0.0 || e.twist_rate != 0.0) {
-                return Err(Invalid::new(
-                    format!("{name}.twist_rate"),
-                    format!("{:?} end with imposed twist", e.kind),
-                    "imposed twist only on a `clamped` or `sliding_clamp` end",
-                ));
-            }
+            e.validate().map_err(|x| x.within(name))?;
         }
         let i = &self.initial;
         unit_vector("initial.direction", i.direction)?;
@@ -212,6 +285,7 @@ impl RodParams {
         }
         check::non_negative("initial.perturbation", i.perturbation)?;
         check::finite("initial.bow", i.bow)?;
+        self.check_reach()?;
         if i.perturbation > 0.25 * self.edge_length() {
             return Err(Invalid::new(
                 "initial.perturbation",
@@ -221,6 +295,60 @@ impl RodParams {
                     0.25 * self.edge_length()
                 ),
             ));
+        }
+        Ok(())
+    }
+
+    /// Straight-rod position of node `i` before any perturbation (the held
+    /// nodes stay there, see [`super::build::build_rod`]).
+    pub fn straight_node(&self, i: usize) -> [f64; 3] {
+        let (o, d) = (self.initial.origin, self.initial.direction);
+        let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let dx = self.edge_length();
+        let s = if self.start.kind.is_clamp() { -0.5 * dx } else { 0.0 } + i as f64 * dx;
+        [o[0] + s * d[0] / n, o[1] + s * d[1] / n, o[2] + s * d[2] / n]
+    }
+
+    /// With both ends held in space, the innermost held nodes must stay
+    /// within reach of each other along the whole ramp: an inextensible rod
+    /// cannot span more than the reference length between them (that of the
+    /// straight rod; a perturbed rod's slight excess length is not counted).
+    /// The ends' distance is checked at 256 instants of the longer ramp
+    /// (their ramps may differ).
+    fn check_reach(&self) -> Result<(), Invalid> {
+        let (ks, ke) = (self.start.fixed_nodes(), self.end.fixed_nodes());
+        if ks == 0 || ke == 0 || !(self.start.is_displaced() || self.end.is_displaced()) {
+            return Ok(());
+        }
+        let (a, b) = (ks - 1, self.n + 2 - ke);
+        let (pa, pb) = (self.straight_node(a), self.straight_node(b));
+        let span = (b - a) as f64 * self.edge_length();
+        let (rs, re) = (self.start.ramp(), self.end.ramp());
+        let t_max = rs.time.max(re.time);
+        const SAMPLES: usize = 256;
+        for j in 0..=SAMPLES {
+            let t = t_max * j as f64 / SAMPLES as f64;
+            let (us, ue) = (rs.value(t), re.value(t));
+            let d: f64 = (0..3)
+                .map(|c| {
+                    let g = pb[c] + ue * self.end.displacement[c] - pa[c] - us * self.start.displacement[c];
+                    g * g
+                })
+                .sum::<f64>()
+                .sqrt();
+            if d > span * (1.0 + 1e-9) {
+                let key = if self.end.is_displaced() { "end.displacement" } else { "start.displacement" };
+                return Err(Invalid::new(
+                    key,
+                    format!("{:?} (the held nodes {a} and {b} would be {d:.6} apart at t = {t:.4})", {
+                        if self.end.is_displaced() { self.end.displacement } else { self.start.displacement }
+                    }),
+                    format!(
+                        "a motion keeping them within the {span:.6} of inextensible rod between them \
+                         (the rod cannot stretch)"
+                    ),
+                ));
+            }
         }
         Ok(())
     }

@@ -2,6 +2,8 @@
 //! effects (see [`super::stages`] for the order and the equations).
 
 use super::build::build_rod;
+use super::dof::Dof;
+use super::ends::PrescribeEnds;
 use super::error::RodError;
 use super::geometry::Geometry;
 use super::params::RodParams;
@@ -87,15 +89,25 @@ impl RodPipeline {
             counters: Counters::default(),
             twist_on: effects.twist,
             dof_scratch: Vec::new(),
+            clamp_torques: [0.0; 2],
         };
         if let Some(d) = &mut world.drag {
             d.resize(n);
+        }
+        // A held end has a reaction, read from every step's multipliers.
+        if world.rod.dof.first().is_some_and(|d| *d != Dof::Free)
+            || world.rod.dof.last().is_some_and(|d| *d != Dof::Free)
+        {
+            world.projector.min_iterations = 1;
         }
         let walls = effects.wall_projection.is_some();
         let mut stages: Vec<Box<dyn Stage>> = vec![Box::new(ElasticForces)];
         stages.extend(effects.forces);
         stages.extend(effects.implicit);
         stages.push(Box::new(VerletPredict::default()));
+        if world.rod.drive_start.is_some() || world.rod.drive_end.is_some() {
+            stages.push(Box::new(PrescribeEnds));
+        }
         let project = stages.len();
         stages.push(Box::new(Project { walls: effects.wall_projection }));
         stages.push(Box::new(VelocityUpdate { walls }));

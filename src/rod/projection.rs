@@ -7,7 +7,8 @@
 //! Starting from the unconstrained Verlet prediction `y₀ = x̃`, each
 //! iteration solves
 //! `h² ∇C(yⱼ) M⁻¹ ∇C(yⱼ)ᵀ δλ = C(yⱼ)` and sets
-//! `yⱼ₊₁ = yⱼ − h² M⁻¹ ∇C(yⱼ)ᵀ δλ`, until `maxᵢ |Cᵢ|/|ēⁱ| ≤ tol`.
+//! `yⱼ₊₁ = yⱼ − h² M⁻¹ ∇C(yⱼ)ᵀ δλ`, until `maxᵢ |Cᵢ|/|ēⁱ| ≤ tol` (and at
+//! least [`Projector::min_iterations`] iterations).
 //!
 //! For an open chain each constraint involves two neighbouring nodes, so
 //! the matrix is tridiagonal and is solved in O(n) by the Thomas algorithm.
@@ -32,6 +33,11 @@
 //!   but not symmetric, still solved in O(n). Should Newton fail to
 //!   converge in half the iteration cap (very large steps), the remaining
 //!   iterations fall back to `fast`, and the fallback is counted.
+//!
+//! The multipliers are kept: [`Projector::edge_corrections`] is, per edge,
+//! the sum over the iterations of its correction `2 dⁱ δλᵢ / |ēⁱ|`, from
+//! which the constraint forces (edge tensions, the reactions at held ends,
+//! [`super::reaction`]) follow.
 //!
 //! Walls handled by projection (paper §2.2.4, "set the position equal to
 //! the effective maximum radius") are enforced inside the same loop: before
@@ -105,8 +111,15 @@ pub trait PositionConstraint {
 /// Reusable buffers for the projection.
 #[derive(Clone, Debug, Default)]
 pub struct Projector {
+    /// Newton iterations taken even when the prediction is already within
+    /// the tolerance (default 0). With 0, such a step lets the edges drift
+    /// within the tolerance and leaves its multipliers at zero; with 1 the
+    /// multipliers ([`Self::edge_corrections`]) are every step's constraint
+    /// forces, which the reactions at held ends need.
+    pub min_iterations: u32,
     e: Vec<DVec3>,
     e_start: Vec<DVec3>,
+    corrections: Vec<DVec3>,
     c: Vec<f64>,
     dof: Vec<Dof>,
     system: Tridiagonal,
@@ -130,6 +143,8 @@ impl Projector {
         let ne = rest.len();
         self.e.resize(ne, DVec3::ZERO);
         self.c.resize(ne, 0.0);
+        self.corrections.clear();
+        self.corrections.resize(ne, DVec3::ZERO);
         self.dof.clear();
         self.dof.extend_from_slice(dof);
         let mut symplectic = method == ProjectionMethod::Symplectic;
@@ -147,7 +162,7 @@ impl Projector {
                 w.enforce(y, &mut self.dof);
             }
             let (residual, worst_edge) = self.residual(y, rest);
-            if residual <= tol {
+            if residual <= tol && iterations >= self.min_iterations {
                 return Ok(ProjectionReport { iterations, residual, worst_edge, fell_back });
             }
             if iterations >= max_iter {
@@ -160,6 +175,20 @@ impl Projector {
             self.newton_step(y, rest, symplectic)?;
             iterations += 1;
         }
+    }
+
+    /// Per edge i, the position correction its constraint made in the last
+    /// projection, summed over the iterations: `cᵢ = Σⱼ 2 dⁱ δλᵢ / |ēⁱ|`
+    /// (δλ the Newton updates of the system above, dⁱ the constraint
+    /// direction of the iteration). The projection moved node i by `Pᵢ cᵢ`
+    /// and node i+1 by `−Pᵢ₊₁ cᵢ` (plus the other edges' terms), the filters
+    /// `P` zeroing it at held nodes. With the uniform node mass m and
+    /// Verlet's `Δx = h² F / m`, the edge's constraint force over the step is
+    /// `m cᵢ / h²` on node i and its opposite on node i+1: a tension
+    /// `T = m cᵢ·tⁱ / h²` (positive when the edge pulls its nodes together),
+    /// that is `2 m λ̂ᵢ |eⁱ| / (h² |ēⁱ|)` with λ̂ = Σ δλ.
+    pub fn edge_corrections(&self) -> &[DVec3] {
+        &self.corrections
     }
 
     /// Evaluates edges and constraints at `y`; returns the largest
@@ -213,15 +242,15 @@ impl Projector {
         }
         s.solve().map_err(|err| ProjectionError::Singular { edge: err.row })?;
         let dl = &s.rhs;
+        // Edge k's correction q_k moves node k by +q_k and node k+1 by −q_k.
+        let mut q_prev = DVec3::ZERO;
         for k in 0..y.len() {
-            let mut g = DVec3::ZERO;
-            if k >= 1 {
-                g += 2.0 * d[k - 1] / rest[k - 1] * dl[k - 1];
-            }
+            let q = if k < ne { 2.0 * d[k] / rest[k] * dl[k] } else { DVec3::ZERO };
             if k < ne {
-                g -= 2.0 * d[k] / rest[k] * dl[k];
+                self.corrections[k] += q;
             }
-            y[k] -= dof[k].project(g);
+            y[k] -= dof[k].project(q_prev - q);
+            q_prev = q;
         }
         Ok(())
     }

@@ -8,7 +8,8 @@
 //!    both ends are clamped) and each active external force;
 //! 2. Verlet prediction `ṽ = vₖ + h M⁻¹ F(xₖ)`, `x̃ = xₖ + h ṽ` (the sign
 //!    printed in the paper's eq. verlet is a slip: F already contains
-//!    `−dE/dx`), with any fluid drag taken implicitly;
+//!    `−dE/dx`), with any fluid drag taken implicitly; driven ends' held
+//!    nodes then go to their prescribed positions at t_{k+1} ([`super::ends`]);
 //! 3. fast projection of x̃ onto the inextensibility constraints (and the
 //!    walls, if they are handled by projection), giving `y`;
 //! 4. `xₖ₊₁ = y`, `vₖ₊₁ = (y − xₖ)/h` (Goldenthal et al. 2007, Alg. 1; the
@@ -55,6 +56,7 @@ impl Stage for ElasticForces {
         bending::add_forces(&w.geo, &w.rod.rest, w.params.alpha, &mut w.force);
         if w.twist_on {
             twist::add_holonomy_forces(&w.rod, &w.geo, w.params.beta, &mut w.force);
+            w.clamp_torques = twist::clamp_torques(&w.rod, w.params.beta);
         }
         Ok(())
     }

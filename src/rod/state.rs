@@ -6,6 +6,7 @@
 //! interior vertices `i = 1 … n` where bending and twist are measured.
 
 use super::dof::Dof;
+use super::ends::{EndDrive, Ramp};
 use crate::math::DVec3;
 
 /// A clamped end: the material frame at the end edge is held fixed in
@@ -19,13 +20,22 @@ pub struct Clamp {
     pub angle0: f64,
     /// Imposed rotation rate [rad per time unit].
     pub rate: f64,
+    /// Rotation added along `ramp` \[rad\].
+    pub turn: f64,
+    /// The ramp of `turn` (the end's ramp).
+    pub ramp: Ramp,
 }
 
 impl Clamp {
-    /// The imposed rotation angle Φ(t) \[rad\].
+    /// A clamp held at `angle0`, not turning.
+    pub fn fixed(d1: DVec3, angle0: f64) -> Self {
+        Self { d1, angle0, rate: 0.0, turn: 0.0, ramp: Ramp::default() }
+    }
+
+    /// The imposed rotation angle Φ(t) = Φ₀ + ω t + Φ_ramp r(t) \[rad\].
     #[inline]
     pub fn angle(&self, t: f64) -> f64 {
-        self.angle0 + self.rate * t
+        self.angle0 + self.rate * t + self.turn * self.ramp.value(t)
     }
 }
 
@@ -51,6 +61,10 @@ pub struct Rod {
     pub clamp_start: Option<Clamp>,
     /// Clamp at edge n, if that end is clamped.
     pub clamp_end: Option<Clamp>,
+    /// Prescribed translation of the start's held nodes, if any.
+    pub drive_start: Option<EndDrive>,
+    /// Prescribed translation of the far end's held nodes, if any.
+    pub drive_end: Option<EndDrive>,
     /// Continuous (unwrapped) angle from the Bishop vector uⁿ to the clamp's
     /// `d1` at edge n, tracked across steps so that many turns of imposed
     /// twist are counted correctly \[rad\].

@@ -63,8 +63,8 @@ fn random_rod(p: &RodParams, clamp_both: bool, rng: &mut ChaCha8Rng) -> Rod {
         let tn = (rod.x[n - 1] - rod.x[n - 2]).normalize();
         rod.u0 = any_perpendicular(t0);
         rod.t0 = t0;
-        rod.clamp_start = Some(Clamp { d1: rod.u0, angle0: 0.3, rate: 0.0 });
-        rod.clamp_end = Some(Clamp { d1: any_perpendicular(tn), angle0: 1.7, rate: 0.0 });
+        rod.clamp_start = Some(Clamp::fixed(rod.u0, 0.3));
+        rod.clamp_end = Some(Clamp::fixed(any_perpendicular(tn), 1.7));
     }
     rod
 }
@@ -341,4 +341,173 @@ fn fast_projection_dissipates_energy_at_first_order() {
     assert!(coarse < 0.0 && fine < 0.0, "fast projection should dissipate: {coarse:e}, {fine:e}");
     let ratio = coarse / fine;
     assert!((ratio - 2.0).abs() < 0.3, "loss ratio {ratio}, expected 2 (first order)");
+}
+
+/// A clamped–clamped rod whose ends approach and turn along ramps.
+fn driven_rod_params() -> RodParams {
+    use super::ends::RampShape;
+    let n = 20;
+    RodParams {
+        n,
+        alpha: 1.0,
+        beta: 0.7,
+        mass: 1.0 / (n as f64 + 2.0),
+        start: EndParams {
+            kind: EndKind::Clamped,
+            displacement: [0.0, 0.02, 0.08],
+            twist_turns: -0.25,
+            ramp_time: Some(0.3),
+            ..Default::default()
+        },
+        end: EndParams {
+            kind: EndKind::Clamped,
+            displacement: [0.03, 0.0, -0.12],
+            twist_turns: 0.5,
+            twist_angle: 0.2,
+            ramp_time: Some(0.5),
+            ramp: RampShape::Linear,
+            ..Default::default()
+        },
+        initial: super::params::InitialShape { bow: 1e-3, ..Default::default() },
+        ..RodParams::default()
+    }
+}
+
+#[test]
+fn prescribed_end_motion_is_exact_at_every_step() {
+    // The held nodes sit at X(0) + r(t) d and the clamped edges' material
+    // frames are d₁ turned by Φ(t) about the (kept) tangent, to rounding, at
+    // every step through both ramps and after them; r written out here
+    // independently of the engine's ramp.
+    let p = driven_rod_params();
+    p.validate().unwrap();
+    let h = 0.3 * p.bending_step_limit();
+    let mut pipe = RodPipeline::new(p, h, effects(vec![], Some(5.0), true), &mut rng()).unwrap();
+    assert!(pipe.stage_names().contains(&"end_motion"), "{:?}", pipe.stage_names());
+    let rod0 = pipe.world.rod.clone();
+    let n = rod0.nodes();
+    let smooth = |t: f64, tr: f64| {
+        let u = (t / tr).clamp(0.0, 1.0);
+        3.0 * u * u - 2.0 * u * u * u
+    };
+    let linear = |t: f64, tr: f64| (t / tr).clamp(0.0, 1.0);
+    let (ds, de) = (DVec3::new(0.0, 0.02, 0.08), DVec3::new(0.03, 0.0, -0.12));
+    let (cs, ce) = (rod0.clamp_start.unwrap(), rod0.clamp_end.unwrap());
+    let (t0, tn) = ((rod0.x[1] - rod0.x[0]).normalize(), (rod0.x[n - 1] - rod0.x[n - 2]).normalize());
+    let (mut worst_x, mut worst_frame): (f64, f64) = (0.0, 0.0);
+    let steps = (0.8 / h) as usize;
+    for _ in 0..steps {
+        pipe.step().unwrap();
+        let w = &pipe.world;
+        let t = w.rod.time;
+        let (rs, re) = (smooth(t, 0.3), linear(t, 0.5));
+        for k in [0, 1] {
+            worst_x = worst_x.max((w.rod.x[k] - (rod0.x[k] + rs * ds)).length());
+            worst_x = worst_x.max((w.rod.x[n - 1 - k] - (rod0.x[n - 1 - k] + re * de)).length());
+        }
+        let phi_s = -0.25 * std::f64::consts::TAU * rs;
+        let phi_e = 0.2 + 0.5 * std::f64::consts::TAU * re;
+        let turned = |d1: DVec3, t: DVec3, phi: f64| phi.cos() * d1 + phi.sin() * t.cross(d1);
+        let (m1s, _) = w.geo.material_frame(0, w.rod.theta[0]);
+        let (m1e, _) = w.geo.material_frame(n - 2, w.rod.theta[n - 2]);
+        worst_frame = worst_frame.max((m1s - turned(cs.d1, t0, phi_s)).length());
+        worst_frame = worst_frame.max((m1e - turned(ce.d1, tn, phi_e)).length());
+        assert!((w.geo.t[0] - t0).length() < 1e-14 && (w.geo.t[n - 2] - tn).length() < 1e-14, "tangents kept");
+    }
+    println!("end motion: worst position error {worst_x:e}, worst frame error {worst_frame:e} over {steps} steps");
+    assert!(worst_x < 1e-15, "held nodes off their prescription by {worst_x:e}");
+    assert!(worst_frame < 1e-12, "clamped frames off by {worst_frame:e}");
+    // The ends really moved, and the free part stayed inextensible.
+    assert!((pipe.world.rod.x[0] - rod0.x[0] - ds).length() < 1e-15);
+    let res = pipe.world.projection.residual;
+    assert!(res <= RodParams::default().projection_tol, "{res:e}");
+}
+
+/// A cantilever (clamped at the origin, along +x) under the tip load `load`
+/// (−y), damped until its end reactions change by less than 1e-13 relative
+/// over 0.2 time units. Returns the pipeline at rest.
+fn cantilever_at_rest(n: usize, load: f64) -> RodPipeline {
+    let p = RodParams {
+        n,
+        mass: 1.0 / (n as f64 + 2.0),
+        initial: super::params::InitialShape { direction: [1.0, 0.0, 0.0], ..Default::default() },
+        ..RodParams::default()
+    };
+    let h = 0.4 * p.bending_step_limit();
+    let f = EndLoad { force: DVec3::new(0.0, -load, 0.0), node: -1 };
+    let mut pipe = RodPipeline::new(p, h, effects(vec![Box::new(f)], Some(2.0 * 3.516), false), &mut rng()).unwrap();
+    let window = (0.2 / h) as usize;
+    let mut last = DVec3::ZERO;
+    for _ in 0..2000 {
+        for _ in 0..window {
+            pipe.step().unwrap();
+        }
+        let r = super::reaction::end_reaction(&pipe.world, true).unwrap();
+        if (r.moment - last).length() < 1e-13 * r.moment.length() {
+            return pipe;
+        }
+        last = r.moment;
+    }
+    panic!("cantilever n = {n}, load {load} did not come to rest");
+}
+
+#[test]
+fn clamp_reaction_balances_a_static_tip_load() {
+    // Force −P; moment about the clamp point (x_tip − c) × (−P): for a
+    // small load the lever arm is L (foreshortening (3/5)δ²/L = 7e-8 L at
+    // P = 1e-3), for a large one the deflected tip's horizontal distance.
+    // Relative 1e-6 (the bar). The constraint part of the reaction
+    // is read from position corrections of order h²F/m, so it carries an
+    // absolute rounding noise ~ε|x|m/h² (7e-11 here): far below these loads.
+    // The second load also checks the drag correction of the multipliers
+    // (without it the force is off by γh = 1.5e-3 of the edge tension there).
+    for load in [1e-3, 2.0] {
+        let pipe = cantilever_at_rest(30, load);
+        let w = &pipe.world;
+        let r = super::reaction::end_reaction(w, true).unwrap();
+        let p = DVec3::new(0.0, -load, 0.0);
+        let tip = *w.rod.x.last().unwrap();
+        let moment = -(tip - r.point).cross(p);
+        let (ef, em) = ((r.force + p).length() / load, (r.moment - moment).length() / moment.length());
+        println!("load {load}: reaction {:?}, moment {:?}, errors {ef:e} {em:e}", r.force, r.moment);
+        assert!(ef < 1e-6, "force error {ef:e}");
+        assert!(em < 1e-6, "moment error {em:e}");
+        assert!(r.point.length() < 1e-15, "the clamp point is the origin: {}", r.point);
+        assert!(super::reaction::end_reaction(w, false).is_none(), "a free end has no reaction");
+        if load < 0.01 {
+            let pl = (r.moment.z - load * 1.0).abs() / load;
+            println!("small load: |M − P L|/(P L) = {pl:e}");
+            assert!(pl < 1e-6, "small load: moment P·L off by {pl:e}");
+        } else {
+            assert!(tip.x < 0.9, "the large load bends the rod far: tip at {tip}");
+        }
+        // The axial force is the component along the outward tangent −x: zero here.
+        assert!(r.axial_force().abs() < 1e-6 * load, "{}", r.axial_force());
+    }
+}
+
+#[test]
+fn clamps_of_a_straight_twisted_rod_apply_the_twisting_moment() {
+    // Φ below Greenhill's threshold: the rod stays straight, the twist is
+    // uniform, and each clamp applies βΦ/L about its outward tangent
+    // (the same sign at both ends) and no force.
+    let (phi, beta) = (3.0, 0.8);
+    let p = RodParams {
+        n: 24,
+        beta,
+        start: EndParams { kind: EndKind::Clamped, ..Default::default() },
+        end: EndParams { kind: EndKind::Clamped, twist_angle: phi, ..Default::default() },
+        ..RodParams::default()
+    };
+    let h = 0.3 * p.bending_step_limit();
+    let mut pipe = RodPipeline::new(p, h, effects(vec![], None, true), &mut rng()).unwrap();
+    for _ in 0..3 {
+        pipe.step().unwrap();
+    }
+    let m = beta * phi / 1.0;
+    for start in [true, false] {
+        let r = super::reaction::end_reaction(&pipe.world, start).unwrap();
+        assert!((r.axial_moment() - m).abs() < 1e-12 * m, "start {start}: {} vs βΦ/L = {m}", r.axial_moment());
+        assert!((r.moment.length() - m).abs() < 1e-12 * m && r.force.length() < 1e-12, "{r:?}");
+    }
 }

@@ -155,6 +155,17 @@ impl TwistSolver {
     }
 }
 
+/// `[∂E/∂θ⁰, ∂E/∂θⁿ]`: the twisting moments about the end tangents that
+/// the two clamps exert on the rod (both zero unless both ends are
+/// clamped; a lone clamp lets the twist out).
+pub fn clamp_torques(rod: &Rod, beta: f64) -> [f64; 2] {
+    if rod.clamp_start.is_none() || rod.clamp_end.is_none() {
+        return [0.0, 0.0];
+    }
+    let start = -2.0 * beta * (rod.theta[1] - rod.theta[0]) / voronoi(&rod.rest, 1);
+    [start, end_torque(rod, beta)]
+}
+
 /// The torque `∂E/∂θⁿ` at a clamped end edge n (zero unless both ends are clamped).
 pub fn end_torque(rod: &Rod, beta: f64) -> f64 {
     if rod.clamp_start.is_none() || rod.clamp_end.is_none() {

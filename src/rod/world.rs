@@ -157,6 +157,9 @@ pub struct RodWorld {
     pub twist_on: bool,
     /// Scratch copy of the movement filters (wall contacts modify it).
     pub dof_scratch: Vec<Dof>,
+    /// Twisting moments `[∂E/∂θ⁰, ∂E/∂θⁿ]` the clamps exerted in the last
+    /// force evaluation (at xₖ), for the reactions.
+    pub clamp_torques: [f64; 2],
 }
 
 impl RodWorld {

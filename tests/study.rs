@@ -73,6 +73,15 @@ fn helix_time_step_order_is_at_least_one() {
 }
 
 #[test]
+fn localized_buckling_converges_at_second_order_in_n() {
+    // φ_max and the envelope against the closed form O(1/n²); the
+    // relaxation tolerance at least O(tol).
+    let r = quick(Which::Localized);
+    check(&r, 0.2);
+    assert_eq!(r.figures.len(), 2, "the envelope and end-load figures");
+}
+
+#[test]
 fn corner_thread_time_step_is_first_order() {
     check(&quick(Which::Corner), 0.2);
 }

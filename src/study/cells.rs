@@ -111,5 +111,6 @@ pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
             ("cells.ensemble".into(), "16 (cells_fig8)".into()),
         ],
         wall_s: 0.0,
+        figures: Vec::new(),
     })
 }

@@ -54,5 +54,6 @@ pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
         }],
         preset_defaults: vec![("dt".into(), "1e-3 (corner_flow, the paper's Δt')".into())],
         wall_s: 0.0,
+        figures: Vec::new(),
     })
 }

@@ -53,5 +53,6 @@ pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
             format!("{} (1.06% far-field error)", base.cells_across_width),
         )],
         wall_s: 0.0,
+        figures: Vec::new(),
     })
 }

@@ -60,5 +60,6 @@ pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
         }],
         preset_defaults: vec![("dt".into(), "1e-3 (helix_tube)".into())],
         wall_s: 0.0,
+        figures: Vec::new(),
     })
 }

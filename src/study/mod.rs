@@ -21,6 +21,7 @@ pub mod cells;
 pub mod corner;
 pub mod flow;
 pub mod helix;
+pub mod localized;
 pub mod output;
 pub mod plate;
 pub mod rod;
@@ -38,6 +39,9 @@ pub enum Which {
     Rod,
     /// Helix in a tube (Fig. 4): time step through the instability.
     Helix,
+    /// Localized helical buckling of a twisted rod: node count against the
+    /// closed form, relaxation tolerance.
+    Localized,
     /// Corner-flow thread: time step of the thread in the embedded flow.
     Corner,
     /// Channel flow solve: grid resolution against the duct series.
@@ -57,7 +61,7 @@ impl Which {
     pub fn expand(self) -> Vec<Which> {
         use Which::*;
         match self {
-            All => vec![Rod, Helix, Corner, Flow, Plate, Cells, Tv],
+            All => vec![Rod, Helix, Localized, Corner, Flow, Plate, Cells, Tv],
             w => vec![w],
         }
     }
@@ -67,6 +71,7 @@ impl Which {
         match self {
             Which::Rod => "rod",
             Which::Helix => "helix",
+            Which::Localized => "localized",
             Which::Corner => "corner",
             Which::Flow => "flow",
             Which::Plate => "plate",
@@ -188,6 +193,42 @@ pub struct StudyReport {
     pub preset_defaults: Vec<(String, String)>,
     /// Wall time of the whole study (s).
     pub wall_s: f64,
+    /// Extra line figures of the study's case, written as `<name>_<figure>.png`.
+    #[serde(skip)]
+    pub figures: Vec<Figure>,
+}
+
+/// A line figure of a study's case (a shape, a history), beside the
+/// error-against-cost plot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Figure {
+    /// File name part (`<study>_<name>.png`).
+    pub name: String,
+    /// Caption.
+    pub title: String,
+    /// Axis labels.
+    pub x_label: String,
+    /// Axis labels.
+    pub y_label: String,
+    /// The curves.
+    pub series: Vec<Series>,
+    /// Axis ranges shown (`None`: the data's extent).
+    pub x_range: Option<(f64, f64)>,
+    /// Axis ranges shown (`None`: the data's extent, padded).
+    pub y_range: Option<(f64, f64)>,
+}
+
+/// One curve of a [`Figure`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    /// Legend entry.
+    pub label: String,
+    /// (x, y) points, in order.
+    pub points: Vec<(f64, f64)>,
+    /// Dashed line.
+    pub dashed: bool,
+    /// Points marked (a sampled solution) rather than a plain line.
+    pub markers: bool,
 }
 
 /// A point on the study's Pareto front: no other run is both faster and more accurate.
@@ -293,6 +334,7 @@ pub fn run(which: Which, opts: &StudyOptions) -> Result<Vec<StudyReport>, StudyE
             let mut r = match w {
                 Which::Rod => rod::study(opts),
                 Which::Helix => helix::study(opts),
+                Which::Localized => localized::study(opts),
                 Which::Corner => corner::study(opts),
                 Which::Flow => flow::study(opts),
                 Which::Plate => plate::study(opts),
@@ -331,6 +373,7 @@ mod tests {
             }],
             preset_defaults: vec![],
             wall_s: 0.0,
+            figures: vec![],
         }
     }
 

@@ -1,7 +1,7 @@
 //! What a study writes: `<name>.csv`, `<name>.md` and `<name>.png` per
 //! study, and one `study.rrd` with every curve, viewable beside the runs.
 
-use super::{StudyError, StudyReport, Sweep};
+use super::{Figure, StudyError, StudyReport, Sweep};
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -213,6 +213,60 @@ pub fn plot(r: &StudyReport, path: &Path) -> Result<(), StudyError> {
     Ok(())
 }
 
+/// A study's line figure, linear axes, the legend in the lower right.
+pub fn plot_figure(f: &Figure, path: &Path) -> Result<(), StudyError> {
+    register_font();
+    let all = f.series.iter().flat_map(|s| s.points.iter());
+    let (x0, x1, y0, y1) = all.fold((f64::MAX, f64::MIN, f64::MAX, f64::MIN), |(a, b, c, d), p| {
+        (a.min(p.0), b.max(p.0), c.min(p.1), d.max(p.1))
+    });
+    let pad = 0.05 * (y1 - y0).max(1e-12);
+    let (x0, x1) = f.x_range.unwrap_or((x0, x1));
+    let (y0, y1) = f.y_range.map_or((y0 - pad, y1 + pad), |r| r);
+    if !(x0 < x1 && y0 < y1) {
+        return Err(output_error(path, "the figure has no extent"));
+    }
+    let root = BitMapBackend::new(path, (1000, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(oe(path))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&f.title, ("sans-serif", 20))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(72)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(oe(path))?;
+    chart
+        .configure_mesh()
+        .x_desc(&f.x_label)
+        .y_desc(&f.y_label)
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(oe(path))?;
+    for (i, s) in f.series.iter().enumerate() {
+        let color = if i == 0 { BLACK.to_rgba() } else { Palette99::pick(i).to_rgba() };
+        let pts = s.points.clone();
+        let drawn = if s.dashed {
+            chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, color.stroke_width(2))).map_err(oe(path))?
+        } else {
+            chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2))).map_err(oe(path))?
+        };
+        drawn.label(&s.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3)));
+        if s.markers {
+            chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, color.filled()))).map_err(oe(path))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(oe(path))?;
+    root.present().map_err(oe(path))?;
+    Ok(())
+}
+
 fn slug(s: &str) -> String {
     s.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect()
 }
@@ -255,7 +309,8 @@ pub fn log_rerun(reports: &[StudyReport], path: &Path) -> Result<(), StudyError>
     Ok(())
 }
 
-/// Writes `<name>.csv`, `<name>.md`, `<name>.png` for each report and
+/// Writes `<name>.csv`, `<name>.md`, `<name>.png` (and `<name>_<figure>.png`
+/// for each of its figures) for each report and
 /// `study.rrd` for all of them into `dir` (created if missing). Returns the
 /// files written.
 pub fn write_all(reports: &[StudyReport], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
@@ -269,6 +324,11 @@ pub fn write_all(reports: &[StudyReport], dir: &Path) -> Result<Vec<PathBuf>, St
         let png_path = dir.join(format!("{}.png", r.name));
         plot(r, &png_path)?;
         files.extend([csv_path, md_path, png_path]);
+        for f in &r.figures {
+            let p = dir.join(format!("{}_{}.png", r.name, f.name));
+            plot_figure(f, &p)?;
+            files.push(p);
+        }
     }
     let rrd = dir.join("study.rrd");
     log_rerun(reports, &rrd)?;

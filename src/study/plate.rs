@@ -79,5 +79,6 @@ pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
             ("plate.stress_stab".into(), format!("{}", d.stress_stab)),
         ],
         wall_s: 0.0,
+        figures: Vec::new(),
     })
 }

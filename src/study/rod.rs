@@ -207,5 +207,6 @@ pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
             ("dt".into(), "0.2–0.5 × the bending limit printed by `biofilm check`".into()),
         ],
         wall_s: 0.0,
+        figures: Vec::new(),
     })
 }

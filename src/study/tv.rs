@@ -53,5 +53,6 @@ pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
         }],
         preset_defaults: vec![("denoise.tol".into(), format!("{:e}", TvParams::default().tol))],
         wall_s: 0.0,
+        figures: Vec::new(),
     })
 }

@@ -331,7 +331,7 @@ pub const TOLERANCE: f64 = 0.01;
 /// Two sweeps over the same runs: φ_max and the envelope's RMS deviation
 /// against the closed form.
 fn n_sweeps(opts: &StudyOptions, figures: &mut Vec<Figure>) -> Result<[Sweep; 2], StudyError> {
-    let ns: &[usize] = if opts.quick { &[100, 200, 400] } else { &[100, 141, 200, 283, 400, 566, 800] };
+    let ns: &[usize] = if opts.quick { &[100, 200, 400] } else { &[100, 141, 200, 283, 400] };
     let (mut phi, mut rms) = (Vec::new(), Vec::new());
     for &n in ns {
         let set = RunSettings { n, history_every: if n == DEFAULT_N { 2.0 } else { 0.0 }, ..Default::default() };

@@ -172,7 +172,9 @@ fn contacts_inject_no_energy_without_damping() {
     };
     let (coarse, fine) = (rise(1e-3), rise(5e-4));
     assert!(coarse < 1e-3, "largest rise {coarse:e} between samples");
-    assert!(fine < coarse / 2.5, "the largest rise does not shrink with Δt: {coarse:e} → {fine:e}");
+    // Both are 0 when the inelastic wall contacts dissipate more than the
+    // wiggle: then the energy fell at every sample.
+    assert!(fine <= coarse / 2.5, "the largest rise does not shrink with Δt: {coarse:e} → {fine:e}");
 }
 
 /// `helix_tube_3x` through the end of the wrapped helix (L_f ≈ 29.6, where

@@ -57,6 +57,17 @@
 //! O(area flooded). Tests compare the field with a rebuild and the path
 //! lengths with a plain per-division Dijkstra after many pushes in a row.
 //!
+//! The field is kept only up to a *horizon* of `max_push` tile lengths:
+//! tiles farther from the interface get [`FAR`], like tiles cut off from it,
+//! and every Dijkstra stops there. Nothing a push reads changes: a mother
+//! beyond the horizon is blocked either way, and a walk from within it only
+//! visits nearer tiles, whose distances a path through farther tiles can
+//! never shorten. So the colony is the same, draw for draw, while the
+//! repairs no longer chase changes through a deep capped interior, and the
+//! distances fit in 16 bits ([`Distance`]; `max_push` ≤ [`MAX_HORIZON`]).
+//! During the increase repair the affected tiles are marked by the top bit
+//! of their stored distance rather than in a separate array.
+//!
 //! The field belongs to the colony it was built for; [`Automaton::push`]
 //! rebuilds it when the tile or cell count does not match (other changes to
 //! the occupied set must be followed by [`Automaton::rebuild_field`]).
@@ -135,9 +146,19 @@ pub struct Rules {
     pub paths: PushPaths,
 }
 
-/// Distance of a tile outside the graph (unsupported empty) or not
-/// connected to the interface.
-pub const FAR: u32 = u32::MAX;
+/// A distance in the field, in chamfer units.
+pub type Distance = u16;
+
+/// Distance of a tile outside the graph (unsupported empty), not connected
+/// to the interface, or beyond the field's horizon.
+pub const FAR: Distance = Distance::MAX;
+
+/// Set on a stored distance while a repair holds the tile in its affected
+/// set; distances inside the horizon stay below it.
+const AFFECTED: Distance = 1 << (Distance::BITS - 1);
+
+/// Longest horizon in tile lengths (distances stay below [`AFFECTED`]).
+pub const MAX_HORIZON: usize = (AFFECTED as usize - 1 - DIAGONAL as usize) / UNIT as usize;
 
 /// Chamfer length of one tile step along an axis; an in-plane diagonal step
 /// is [`DIAGONAL`]. Distances in the field are in these units.
@@ -176,7 +197,10 @@ pub fn moves(paths: PushPaths) -> &'static [Move] {
 /// Neighbours of tile `b` inside the grid by `moves`, with the move lengths.
 #[inline]
 fn neighbours(c: &Colony, b: usize, moves: &[Move]) -> ([(u32, u32); 10], usize) {
-    let (i, j, k) = c.coords(b);
+    // Tile indices fit in u32 (validated), and 32-bit division is the cheaper one.
+    let (nz, nx) = (c.nz as u32, c.nx as u32);
+    let col = b as u32 / nz;
+    let (i, j, k) = (col % nx, col / nx, b as u32 % nz);
     let (sx, sy) = (c.nz as i64, (c.nx * c.nz) as i64);
     let mut out = [(0u32, 0u32); 10];
     let mut n = 0;
@@ -196,19 +220,25 @@ fn neighbours(c: &Colony, b: usize, moves: &[Move]) -> ([(u32, u32); 10], usize)
 pub struct Automaton {
     /// Lattice moves of the pushes.
     moves: &'static [Move],
-    /// Distance to the interface per tile, in chamfer units (module docs).
-    dist: Vec<u32>,
+    /// Distance to the interface per tile, in chamfer units, up to
+    /// `horizon` ([`FAR`] beyond; module docs). During a repair the tiles of
+    /// the affected set carry the [`AFFECTED`] bit.
+    dist: Vec<Distance>,
+    /// Longest distance kept in `dist` (chamfer units).
+    horizon: u32,
     /// `(tiles, cells)` of the colony `dist` was built for.
     built_for: Option<(usize, usize)>,
-    /// Marks of the affected set (tile marked when `mark[b] == generation`).
-    mark: Vec<u32>,
-    generation: u32,
     affected: Vec<u32>,
     queue: BucketQueue,
     seeds: Vec<(u32, u32)>,
     path: Vec<u32>,
     order: Vec<u32>,
     list: Vec<u32>,
+}
+
+/// `horizon` tile lengths in chamfer units (at most [`MAX_HORIZON`]).
+fn horizon_units(horizon: usize) -> u32 {
+    (horizon.min(MAX_HORIZON) as u32) * UNIT
 }
 
 /// True when `b` is empty and on the agar or above an occupied tile.
@@ -221,7 +251,7 @@ impl Automaton {
     /// Scratch sized for `colony`, pushing along `paths`.
     pub fn new(colony: &Colony, paths: PushPaths) -> Self {
         let n = colony.state.len();
-        Self { moves: moves(paths), dist: vec![FAR; n], mark: vec![0; n], ..Self::default() }
+        Self { moves: moves(paths), dist: vec![FAR; n], ..Self::default() }
     }
 
     /// Reabsorption: each dead cell with ≥ `m` live face neighbours becomes a
@@ -284,7 +314,7 @@ impl Automaton {
         counts: &mut StepCounts,
     ) {
         // Earlier stages (or the caller) may have changed the tiles.
-        self.rebuild_field(c);
+        self.rebuild_field(c, rules.max_push);
         self.order.clear();
         for (id, &b) in c.pos.iter().enumerate() {
             if c.state[b as usize] == CellState::Alive {
@@ -307,23 +337,26 @@ impl Automaton {
     }
 
     /// Distance of every tile to the interface in chamfer units ([`UNIT`]
-    /// per tile length; [`FAR`] for tiles outside the graph or cut off from
-    /// the interface), as kept for the colony last pushed or rebuilt.
-    pub fn interface_distance(&self) -> &[u32] {
+    /// per tile length; [`FAR`] for tiles outside the graph, cut off from
+    /// the interface or farther than [`Automaton::horizon`]), as kept for
+    /// the colony last pushed or rebuilt.
+    pub fn interface_distance(&self) -> &[Distance] {
         &self.dist
     }
 
-    /// Rebuilds the distance field of `c` by a multi-source Dijkstra (bucket
-    /// queue, O(tiles)) from all supported empty tiles through occupied tiles.
-    pub fn rebuild_field(&mut self, c: &Colony) {
+    /// Longest distance the field keeps, in tile lengths.
+    pub fn horizon(&self) -> usize {
+        (self.horizon / UNIT) as usize
+    }
+
+    /// Rebuilds the distance field of `c` up to `horizon` tile lengths by a
+    /// multi-source Dijkstra (bucket queue, O(tiles within the horizon))
+    /// from all supported empty tiles through occupied tiles.
+    pub fn rebuild_field(&mut self, c: &Colony, horizon: usize) {
+        self.horizon = horizon_units(horizon);
         let n = c.state.len();
         self.dist.clear();
         self.dist.resize(n, FAR);
-        if self.mark.len() != n {
-            self.mark.clear();
-            self.mark.resize(n, 0);
-            self.generation = 0;
-        }
         self.queue.clear();
         for b in 0..n {
             if supported_empty(c, b) {
@@ -339,16 +372,23 @@ impl Automaton {
     /// distances that improve (entries are `(distance when queued, tile)`).
     fn relax_queue(&mut self, c: &Colony) {
         while let Some((d, b)) = self.queue.pop() {
-            if self.dist[b as usize] != d {
+            if u32::from(self.dist[b as usize]) != d {
                 continue; // lowered again after it was queued
             }
-            let (nb, m) = neighbours(c, b as usize, self.moves);
-            for &(y, w) in &nb[..m] {
-                let y = y as usize;
-                if c.state[y].occupied() && self.dist[y] > d + w {
-                    self.dist[y] = d + w;
-                    self.queue.push(d + w, y as u32);
-                }
+            self.relax_from(c, b as usize, d);
+        }
+    }
+
+    /// Lowers the occupied neighbours of `b` (at distance `d`) that improve
+    /// through it, up to the horizon, and queues them.
+    #[inline]
+    fn relax_from(&mut self, c: &Colony, b: usize, d: u32) {
+        let (nb, m) = neighbours(c, b, self.moves);
+        for &(y, w) in &nb[..m] {
+            let (y, dy) = (y as usize, d + w);
+            if c.state[y].occupied() && dy <= self.horizon && u32::from(self.dist[y]) > dy {
+                self.dist[y] = dy as Distance;
+                self.queue.push(dy, y as u32);
             }
         }
     }
@@ -364,11 +404,11 @@ impl Automaton {
         rng: &mut ChaCha8Rng,
         counts: &mut StepCounts,
     ) -> bool {
-        if self.built_for != Some((c.state.len(), c.pos.len())) {
-            self.rebuild_field(c);
+        if self.built_for != Some((c.state.len(), c.pos.len())) || horizon_units(max_push) > self.horizon {
+            self.rebuild_field(c, max_push.max(self.horizon()));
         }
-        let l0 = self.dist[b0];
-        if l0 == FAR || l0 as u64 > max_push as u64 * UNIT as u64 {
+        let l0 = u32::from(self.dist[b0]);
+        if l0 > horizon_units(max_push) {
             return false;
         }
         // Walk down the field: p_0 = mother, …, p_L = the free tile, each
@@ -382,8 +422,8 @@ impl Automaton {
             let mut nc = 0;
             for &(y, w) in &nb[..m] {
                 // Finite distances only on occupied tiles and the interface (0).
-                let dy = self.dist[y as usize];
-                if dy != FAR && dy + w == d {
+                let dy = u32::from(self.dist[y as usize]);
+                if dy + w == d {
                     cand[nc] = (y, dy);
                     nc += 1;
                 }
@@ -437,41 +477,33 @@ impl Automaton {
     /// Keeps the field exact after the interface tile `t` became occupied
     /// (module docs: increase from `t`, then decrease from the tile above).
     fn repair_after_fill(&mut self, c: &Colony, t: usize) {
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            self.mark.iter_mut().for_each(|s| *s = 0);
-            self.generation = 1;
-        }
-        let g = self.generation;
         // 1. Affected set, decided in order of old distance (t had 0): a tile
         //    is affected when none of its parents (neighbours z with
         //    d(z) + w = d) is unaffected. Parents are nearer, so they are all
-        //    decided when a tile is popped.
+        //    decided when a tile is popped. Affected tiles carry the AFFECTED
+        //    bit, which keeps them from matching `d(z) + w = d` (distances
+        //    are below it, FAR is above any sum) and from being queued again;
+        //    a positive match is always an occupied tile.
         self.affected.clear();
         self.queue.clear();
         self.queue.push(0, t as u32);
         while let Some((dy, y)) = self.queue.pop() {
             let y = y as usize;
-            if self.mark[y] == g {
+            if self.dist[y] & AFFECTED != 0 {
                 continue;
             }
             let (nb, m) = neighbours(c, y, self.moves);
             if y != t {
                 let dist = &self.dist;
-                let supported = nb[..m].iter().any(|&(z, w)| {
-                    let dz = dist[z as usize];
-                    self.mark[z as usize] != g && dz != FAR && dz + w == dy
-                });
-                if supported {
+                if nb[..m].iter().any(|&(z, w)| u32::from(dist[z as usize]) + w == dy) {
                     continue;
                 }
             }
-            self.mark[y] = g;
+            self.dist[y] |= AFFECTED;
             self.affected.push(y as u32);
             for &(z, w) in &nb[..m] {
-                let z = z as usize;
-                if self.mark[z] != g && c.state[z].occupied() && self.dist[z] == dy + w {
-                    self.queue.push(dy + w, z as u32);
+                if u32::from(self.dist[z as usize]) == dy + w {
+                    self.queue.push(dy + w, z);
                 }
             }
         }
@@ -482,18 +514,15 @@ impl Automaton {
         self.seeds.clear();
         for &a in &self.affected {
             let (nb, m) = neighbours(c, a as usize, self.moves);
-            let best = nb[..m]
-                .iter()
-                .filter(|&&(z, _)| self.dist[z as usize] != FAR)
-                .map(|&(z, w)| self.dist[z as usize] + w)
-                .min()
-                .unwrap_or(FAR);
-            if best != FAR {
+            let best = nb[..m].iter().map(|&(z, w)| u32::from(self.dist[z as usize]) + w).min().unwrap_or(u32::MAX);
+            if best <= self.horizon {
                 self.seeds.push((best, a));
             }
         }
         // Dijkstra over the affected tiles: the sorted seeds merged with the
-        // bucket queue, popping whichever key is smaller.
+        // bucket queue, popping whichever key is smaller. Only affected tiles
+        // can improve (every other distance is already exact and new paths
+        // are no shorter), so the relaxation needs no mark.
         self.seeds.sort_unstable();
         self.queue.clear();
         let mut si = 0;
@@ -507,27 +536,20 @@ impl Automaton {
             let (d, a) = if take_seed {
                 let (d, a) = self.seeds[si];
                 si += 1;
-                if self.dist[a as usize] <= d {
+                if u32::from(self.dist[a as usize]) <= d {
                     continue;
                 }
-                self.dist[a as usize] = d;
+                self.dist[a as usize] = d as Distance;
                 self.queue.advance_to(d);
                 (d, a as usize)
             } else {
                 let Some((d, a)) = self.queue.pop() else { break };
-                if self.dist[a as usize] != d {
+                if u32::from(self.dist[a as usize]) != d {
                     continue;
                 }
                 (d, a as usize)
             };
-            let (nb, m) = neighbours(c, a, self.moves);
-            for &(y, w) in &nb[..m] {
-                let y = y as usize;
-                if self.mark[y] == g && self.dist[y] > d + w {
-                    self.dist[y] = d + w;
-                    self.queue.push(d + w, y as u32);
-                }
-            }
+            self.relax_from(c, a, d);
         }
         // 2. The tile above t is a new interface tile.
         if (t % c.nz) + 1 < c.nz {

@@ -128,7 +128,8 @@ pub struct CellsParams {
     pub reabsorb_neighbours: usize,
     /// Longest push searched, in tile lengths along the path (a diagonal
     /// move counts √2, measured as 7/5); a division with no free tile
-    /// within it is blocked. Default 64.
+    /// within it is blocked. Default 64, at most 6552 (the distance field
+    /// is stored in 16 bits).
     pub max_push: usize,
     /// Relative residual tolerance of the quasi-steady solves: RMS of the
     /// pointwise residual over the domain divided by `k_n` (nutrient) or
@@ -259,7 +260,7 @@ impl CellsParams {
         positive("a_n", self.a_n)?;
         positive("a_w", self.a_w)?;
         count_in("reabsorb_neighbours", self.reabsorb_neighbours, 0, 6)?;
-        count_in("max_push", self.max_push, 1, 65535)?;
+        count_in("max_push", self.max_push, 1, super::automaton::MAX_HORIZON)?;
         in_range("tol", self.tol, 1e-14, 1.0)?;
         count_in("max_cycles", self.max_cycles, 1, 10_000)?;
         count_in("smooth", self.smooth, 1, 16)?;

@@ -1,6 +1,6 @@
 //! Tests of the cells module against analytic results and invariants.
 
-use super::automaton::{Automaton, StepCounts, TileField, UNIT, moves};
+use super::automaton::{Automaton, FAR, StepCounts, TileField, UNIT, moves};
 use super::colony::{CellState, Colony};
 use super::diffusion::{Monod, Stop, solve_linear, solve_monod};
 use super::ensemble::ensemble_strain;
@@ -462,7 +462,7 @@ fn distance_field_pushes_are_shortest_and_field_stays_exact() {
             }
             c.check_invariants().unwrap_or_else(|e| panic!("trial {trial} push {t}: {e}"));
             // The incrementally repaired field equals a rebuild from scratch.
-            fresh.rebuild_field(&c);
+            fresh.rebuild_field(&c, aut.horizon());
             if aut.interface_distance() != fresh.interface_distance() {
                 let b = (0..c.state.len()).find(|&b| aut.interface_distance()[b] != fresh.interface_distance()[b]);
                 panic!("trial {trial} push {t}: field differs first at tile {b:?}");
@@ -472,6 +472,33 @@ fn distance_field_pushes_are_shortest_and_field_stays_exact() {
     eprintln!("distance-field pushes: {pushes} checked, {blocked} blocked, longest {longest}");
     // The random colonies exercise long paths and blocking.
     assert!(pushes > 2000 && blocked > 100 && longest > 8 * u64::from(UNIT), "{pushes} {blocked} {longest}");
+}
+
+#[test]
+fn field_within_a_horizon_is_the_full_field_cut_there() {
+    // A full-height disc: the interior lies up to 14 tile lengths from the rim.
+    let mut p = CellsParams { nx: 40, ny: 40, nz: 4, ..CellsParams::default() };
+    p.inoculum.radius = 14.0;
+    p.inoculum.thickness = 4.0;
+    let c = Colony::inoculate(p.nx, p.ny, p.nz, p.a, &p.inoculum);
+    for paths in [PushPaths::Isotropic, PushPaths::Faces] {
+        let mut full = Automaton::new(&c, paths);
+        full.rebuild_field(&c, 10_000);
+        let mut cut = Automaton::new(&c, paths);
+        cut.rebuild_field(&c, 6);
+        let limit = 6 * UNIT;
+        let (mut kept, mut dropped) = (0, 0);
+        for (b, (&d, &e)) in full.interface_distance().iter().zip(cut.interface_distance()).enumerate() {
+            if u32::from(d) <= limit {
+                assert_eq!(e, d, "{paths:?}: tile {b} within the horizon");
+                kept += 1;
+            } else {
+                assert_eq!(e, FAR, "{paths:?}: tile {b} beyond the horizon at {d}");
+                dropped += u32::from(d != FAR);
+            }
+        }
+        assert!(kept > 1000 && dropped > 100, "{paths:?}: {kept} kept, {dropped} dropped");
+    }
 }
 
 #[test]
@@ -486,7 +513,7 @@ fn division_on_a_capped_colony_matches_the_reference_lengths() {
     let mut aut = Automaton::new(&c, PushPaths::Isotropic);
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut counts = StepCounts::default();
-    aut.rebuild_field(&c);
+    aut.rebuild_field(&c, 64);
     let ids: Vec<u32> = (0..c.pos.len() as u32).collect();
     let mut total = 0;
     for (q, &id) in ids.iter().enumerate() {
@@ -499,7 +526,7 @@ fn division_on_a_capped_colony_matches_the_reference_lengths() {
     }
     c.check_invariants().unwrap();
     let mut fresh = Automaton::new(&c, PushPaths::Isotropic);
-    fresh.rebuild_field(&c);
+    fresh.rebuild_field(&c, aut.horizon());
     assert_eq!(aut.interface_distance(), fresh.interface_distance());
     eprintln!("capped disc: {} divisions, mean push {:.2}", ids.len(), total as f64 / ids.len() as f64);
     assert!(total as f64 / ids.len() as f64 > 2.0);

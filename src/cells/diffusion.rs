@@ -24,9 +24,11 @@
 //! Not modelled: transient diffusion, oxygen, autoinducers, reservoir-side
 //! boundary layers, diffusion through air.
 
-use super::colony::Colony;
-use super::multigrid::Multigrid;
+use super::colony::{CellState, Colony};
+use super::multigrid::{Level, Multigrid};
 use super::params::CellsParams;
+use super::rows::{for_rows, for_rows2, for_rows3};
+use rayon::prelude::*;
 
 /// Outcome of one quasi-steady solve.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -79,20 +81,26 @@ pub fn solve_monod(mg: &mut Multigrid, g: &[f64], q: &[f64], kin: Monod, stop: S
     let (k, kh) = (kin.k, kin.half_saturation);
     let Stop { volume, tol_abs, max_cycles } = stop;
     let mut cycles = 0;
+    let parallel = mg.parallel;
     loop {
         {
-            let l = mg.fine();
-            for p in 0..l.len() {
-                if !l.mask[p] {
-                    continue;
+            let Level { nx, nz, mask, u, sigma, f, .. } = mg.fine();
+            let (sy, mask) = (*nx * *nz, &*mask);
+            // Newton: q r(u) ≈ q r(c) + q r'(c)(u − c), at c = max(u, 0).
+            for_rows3(u, sigma, f, sy, parallel, |j, u, sigma, f| {
+                for t in 0..sy {
+                    let p = j * sy + t;
+                    if mask[p] {
+                        let c = u[t].max(0.0);
+                        u[t] = c;
+                        let (r, dr) = monod(c, k, kh);
+                        sigma[t] = q[p] * dr;
+                        f[t] = g[p] + q[p] * (dr * c - r);
+                    } else {
+                        sigma[t] = 0.0;
+                    }
                 }
-                let c = l.u[p].max(0.0);
-                l.u[p] = c;
-                let (r, dr) = monod(c, k, kh);
-                // Newton: q r(u) ≈ q r(c) + q r'(c)(u − c).
-                l.sigma[p] = q[p] * dr;
-                l.f[p] = g[p] + q[p] * (dr * c - r);
-            }
+            });
         }
         mg.update_coarse_sigma();
         let res = mg.residual_rms(volume);
@@ -174,6 +182,14 @@ impl Chemistry {
     pub fn new(p: &CellsParams) -> Self {
         let nzt = p.nz_agar + p.nz;
         let n = p.nx * p.ny * nzt;
+        let mut mg_n = Multigrid::new(p.nx, p.ny, nzt, p.smooth, p.smooth);
+        let mut mg_w = Multigrid::new(p.nx, p.ny, nzt, p.smooth, p.smooth);
+        // The reservoir face, half a tile below each bottom tile centre.
+        for (mg, d_agar) in [(&mut mg_n, p.d_n_agar), (&mut mg_w, p.d_w_agar)] {
+            for col in mg.fine().bz.chunks_exact_mut(nzt) {
+                col[0] = 2.0 * d_agar * p.a;
+            }
+        }
         Self {
             nx: p.nx,
             ny: p.ny,
@@ -185,8 +201,8 @@ impl Chemistry {
             c_w: vec![0.0; n],
             q: vec![0.0; n],
             g_n: vec![0.0; n],
-            mg_n: Multigrid::new(p.nx, p.ny, nzt, p.smooth, p.smooth),
-            mg_w: Multigrid::new(p.nx, p.ny, nzt, p.smooth, p.smooth),
+            mg_n,
+            mg_w,
             report_n: SolveReport::default(),
             report_w: SolveReport::default(),
         }
@@ -203,50 +219,52 @@ impl Chemistry {
         (b / self.nz) * self.nzt() + self.nz_agar + b % self.nz
     }
 
-    /// Sets masks and coefficients of both problems from the colony.
+    /// Sets masks and coefficients of both problems from the colony (the
+    /// reservoir faces `bz` and the zero side sums `bxy` are set once, in
+    /// [`Chemistry::new`]; σ by the solves).
     pub fn set_geometry(&mut self, colony: &Colony, p: &CellsParams) {
         let a = self.a;
         let nzt = self.nzt();
-        let (nx, ny, nza) = (self.nx, self.ny, self.nz_agar);
-        let in_domain = |i: usize, j: usize, kk: usize| kk < nza || colony.state[colony.idx(i, j, kk - nza)].occupied();
+        let (nx, nza) = (self.nx, self.nz_agar);
+        let sy = nx * nzt;
+        let parallel = self.mg_n.parallel;
+        // The domain (agar and occupied tiles) and the uptake volume (where a cell lives).
+        let v = a * a * a;
+        for_rows2(&mut self.mg_n.levels[0].mask, &mut self.q, sy, parallel, |j, mask, q| {
+            for i in 0..nx {
+                let column = &colony.state[colony.idx(i, j, 0)..][..nzt - nza];
+                let (m, q) = (&mut mask[i * nzt..(i + 1) * nzt], &mut q[i * nzt..(i + 1) * nzt]);
+                m[..nza].fill(true);
+                q[..nza].fill(0.0);
+                for (k, s) in column.iter().enumerate() {
+                    m[nza + k] = s.occupied();
+                    q[nza + k] = if *s == CellState::Alive { v } else { 0.0 };
+                }
+            }
+        });
+        let (mask_n, mask_w) = (&self.mg_n.levels[0].mask, &mut self.mg_w.levels[0].mask);
+        mask_w.copy_from_slice(mask_n);
         for (mg, d_bio, d_agar) in
             [(&mut self.mg_n, p.d_n_biofilm, p.d_n_agar), (&mut self.mg_w, p.d_w_biofilm, p.d_w_agar)]
         {
-            let l = mg.fine();
+            let Level { ny, mask, cx, cy, cz, .. } = mg.fine();
+            let (ny, mask) = (*ny, &*mask);
             let dcoef = |kk: usize| if kk < nza { d_agar } else { d_bio };
             // Face between tiles with D1, D2 a tile apart: harmonic mean · area/distance = · a.
             let face = |d1: f64, d2: f64| 2.0 * d1 * d2 / (d1 + d2) * a;
-            for j in 0..ny {
+            for_rows3(cx, cy, cz, sy, parallel, |j, cx, cy, cz| {
                 for i in 0..nx {
-                    let base = (j * nx + i) * nzt;
                     for kk in 0..nzt {
-                        let pp = base + kk;
-                        let m = in_domain(i, j, kk);
-                        l.mask[pp] = m;
+                        let (q, pp) = (i * nzt + kk, j * sy + i * nzt + kk);
+                        let m = mask[pp];
                         let d = dcoef(kk);
-                        l.cx[pp] = if m && i + 1 < nx && in_domain(i + 1, j, kk) { face(d, d) } else { 0.0 };
-                        l.cy[pp] = if m && j + 1 < ny && in_domain(i, j + 1, kk) { face(d, d) } else { 0.0 };
-                        l.cz[pp] =
-                            if m && kk + 1 < nzt && in_domain(i, j, kk + 1) { face(d, dcoef(kk + 1)) } else { 0.0 };
-                        l.bxy[pp] = 0.0;
-                        // Reservoir face half a tile below the bottom tile centre.
-                        l.bz[pp] = if kk == 0 { 2.0 * d_agar * a } else { 0.0 };
-                        l.sigma[pp] = 0.0;
+                        cx[q] = if m && i + 1 < nx && mask[pp + nzt] { face(d, d) } else { 0.0 };
+                        cy[q] = if m && j + 1 < ny && mask[pp + sy] { face(d, d) } else { 0.0 };
+                        cz[q] = if m && kk + 1 < nzt && mask[pp + 1] { face(d, dcoef(kk + 1)) } else { 0.0 };
                     }
                 }
-            }
+            });
             mg.build_coarse();
-        }
-        let v = a * a * a;
-        for j in 0..ny {
-            for i in 0..nx {
-                let base = (j * nx + i) * nzt;
-                for kk in 0..nzt {
-                    let alive =
-                        kk >= nza && colony.state[colony.idx(i, j, kk - nza)] == super::colony::CellState::Alive;
-                    self.q[base + kk] = if alive { v } else { 0.0 };
-                }
-            }
         }
     }
 
@@ -254,19 +272,23 @@ impl Chemistry {
     pub fn solve_nutrient(&mut self, p: &CellsParams) -> SolveReport {
         let v = self.a.powi(3);
         {
-            let c0 = self.c0;
-            let l = self.mg_n.fine();
-            for pp in 0..l.len() {
-                self.g_n[pp] = l.bz[pp] * c0;
-                l.u[pp] = if l.mask[pp] { self.c_n[pp] } else { 0.0 };
-            }
+            let (c0, parallel) = (self.c0, self.mg_n.parallel);
+            let Level { nx, nz, mask, bz, u, .. } = self.mg_n.fine();
+            let (sy, c_n) = (*nx * *nz, &self.c_n);
+            for_rows2(&mut self.g_n, u, sy, parallel, |j, g, u| {
+                for t in 0..sy {
+                    let p = j * sy + t;
+                    g[t] = bz[p] * c0;
+                    u[t] = if mask[p] { c_n[p] } else { 0.0 };
+                }
+            });
         }
         let scale = if p.k_n > 0.0 { p.k_n } else { 1.0 };
         let kin = Monod { k: p.k_n, half_saturation: p.half_saturation };
         let stop = Stop { volume: v, tol_abs: p.tol * scale, max_cycles: p.max_cycles };
         let rep = solve_monod(&mut self.mg_n, &self.g_n, &self.q, kin, stop);
         let l = &self.mg_n.levels[0];
-        store_extrapolated(&l.u, &l.mask, self.nzt(), &mut self.c_n);
+        store_extrapolated(&l.u, &l.mask, self.nzt(), &mut self.c_n, self.mg_n.parallel);
         self.report_n = rep;
         rep
     }
@@ -275,18 +297,23 @@ impl Chemistry {
     pub fn solve_waste(&mut self, p: &CellsParams) -> SolveReport {
         let v = self.a.powi(3);
         {
-            let l = self.mg_w.fine();
-            for pp in 0..l.len() {
-                l.f[pp] = self.q[pp] * p.k_w;
-                l.sigma[pp] = 0.0;
-                l.u[pp] = if l.mask[pp] { self.c_w[pp] } else { 0.0 };
-            }
+            let (k_w, parallel) = (p.k_w, self.mg_w.parallel);
+            let Level { nx, nz, mask, f, sigma, u, .. } = self.mg_w.fine();
+            let (sy, q, c_w) = (*nx * *nz, &self.q, &self.c_w);
+            for_rows3(f, sigma, u, sy, parallel, |j, f, sigma, u| {
+                for t in 0..sy {
+                    let p = j * sy + t;
+                    f[t] = q[p] * k_w;
+                    sigma[t] = 0.0;
+                    u[t] = if mask[p] { c_w[p] } else { 0.0 };
+                }
+            });
         }
         self.mg_w.update_coarse_sigma();
         let scale = if p.k_w > 0.0 { p.k_w } else { 1.0 };
         let rep = solve_linear(&mut self.mg_w, Stop { volume: v, tol_abs: p.tol * scale, max_cycles: p.max_cycles });
         let l = &self.mg_w.levels[0];
-        store_extrapolated(&l.u, &l.mask, self.nzt(), &mut self.c_w);
+        store_extrapolated(&l.u, &l.mask, self.nzt(), &mut self.c_w, self.mg_w.parallel);
         self.report_w = rep;
         rep
     }
@@ -322,8 +349,12 @@ impl Chemistry {
     /// `(quantity, i, j, kk)`.
     pub fn first_non_finite(&self) -> Option<(&'static str, usize, usize, usize)> {
         let nzt = self.nzt();
+        let sy = self.nx * nzt;
+        let bad = |x: &f64| !x.is_finite();
         for (name, v) in [("c_n", &self.c_n), ("c_w", &self.c_w)] {
-            if let Some(pp) = v.iter().position(|x| !x.is_finite()) {
+            // Rows in parallel (the first bad row wins), then the tile within it.
+            let row = v.par_chunks(sy).position_first(|r| r.iter().any(bad));
+            if let Some(pp) = row.and_then(|j| v[j * sy..].iter().position(bad).map(|t| j * sy + t)) {
                 let col = pp / nzt;
                 return Some((name, col % self.nx, col / self.nx, pp % nzt));
             }
@@ -344,8 +375,9 @@ impl Chemistry {
 
 /// Copies `u` into `out` inside the mask and fills each column above its
 /// domain with the last domain value below (constant extrapolation upwards).
-fn store_extrapolated(u: &[f64], mask: &[bool], nzt: usize, out: &mut [f64]) {
-    for ((uc, mc), oc) in u.chunks_exact(nzt).zip(mask.chunks_exact(nzt)).zip(out.chunks_exact_mut(nzt)) {
+fn store_extrapolated(u: &[f64], mask: &[bool], nzt: usize, out: &mut [f64], parallel: bool) {
+    for_rows(out, nzt, parallel, |col, oc| {
+        let (uc, mc) = (&u[col * nzt..(col + 1) * nzt], &mask[col * nzt..(col + 1) * nzt]);
         let mut last = uc[0];
         for k in 0..nzt {
             if mc[k] {
@@ -353,5 +385,5 @@ fn store_extrapolated(u: &[f64], mask: &[bool], nzt: usize, out: &mut [f64]) {
             }
             oc[k] = last;
         }
-    }
+    });
 }

@@ -25,9 +25,12 @@
 //!
 //! # Determinism
 //! One `ChaCha8Rng` drives a run; the same seed gives the same colony bit for
-//! bit. The scene step is sequential; the ensemble runs members in parallel
-//! on per-member streams and sums them in member order, so results do not
-//! depend on the thread count.
+//! bit, whatever the number of threads. The rules run on one thread. The
+//! diffusion geometry and solves run on the rayon pool in blocks of grid
+//! rows, each row computed by the same code on any thread, sums added in
+//! row order ([`smoother`] explains the red–black sweep's blocks). The
+//! ensemble runs members in parallel on per-member streams and sums them
+//! in member order.
 //!
 //! # Driver
 //! [`CellsPipeline::new`], [`CellsPipeline::step`], [`CellsPipeline::metrics`],
@@ -43,6 +46,8 @@ pub mod growth;
 pub mod multigrid;
 pub mod params;
 mod pipeline;
+mod rows;
+pub mod smoother;
 
 #[cfg(test)]
 mod tests;

@@ -36,6 +36,9 @@
 //!
 //! Storage is column-major with z fastest: `p = (j·nx + i)·nz + k`.
 
+use super::rows::{for_rows, for_rows2, sum_rows};
+use super::smoother::{SweepScratch, sweep};
+
 /// One grid level: coefficients, unknowns, right-hand side and residual.
 #[derive(Clone, Debug, Default)]
 pub struct Level {
@@ -106,122 +109,89 @@ impl Level {
         (j * self.nx + i) * self.nz + k
     }
 
-    /// Recomputes `dfaces` from the face and Dirichlet coefficients.
-    pub fn update_dfaces(&mut self) {
-        let (nx, ny, nz) = (self.nx, self.ny, self.nz);
-        let sy = nx * nz;
-        for j in 0..ny {
-            for i in 0..nx {
-                let base = (j * nx + i) * nz;
-                for k in 0..nz {
-                    let p = base + k;
-                    let mut s = self.cx[p] + self.cy[p] + self.cz[p] + self.bxy[p] + self.bz[p];
-                    if i > 0 {
-                        s += self.cx[p - nz];
-                    }
-                    if j > 0 {
-                        s += self.cy[p - sy];
-                    }
-                    if k > 0 {
-                        s += self.cz[p - 1];
-                    }
-                    self.dfaces[p] = s;
-                }
-            }
-        }
+    /// Tiles per row of columns (`nx · nz`).
+    #[inline]
+    fn row_len(&self) -> usize {
+        self.nx * self.nz
     }
 
-    /// Sum of the neighbour couplings `Σ c_f u_q` over the in-plane faces of `p`.
-    #[inline]
-    fn lateral(&self, i: usize, j: usize, p: usize) -> f64 {
+    /// Recomputes `dfaces` from the face and Dirichlet coefficients.
+    pub fn update_dfaces(&mut self, parallel: bool) {
+        let Level { nx, nz, cx, cy, cz, bxy, bz, dfaces, .. } = self;
+        let (nx, nz) = (*nx, *nz);
+        let sy = nx * nz;
+        for_rows(dfaces, sy, parallel, |j, row| {
+            for i in 0..nx {
+                for k in 0..nz {
+                    let p = j * sy + i * nz + k;
+                    let mut s = cx[p] + cy[p] + cz[p] + bxy[p] + bz[p];
+                    if i > 0 {
+                        s += cx[p - nz];
+                    }
+                    if j > 0 {
+                        s += cy[p - sy];
+                    }
+                    if k > 0 {
+                        s += cz[p - 1];
+                    }
+                    row[i * nz + k] = s;
+                }
+            }
+        });
+    }
+
+    /// `(f − A u)_p` at a tile of column `(i, j)` inside the mask.
+    #[inline(always)]
+    fn residual_at(&self, i: usize, j: usize, p: usize, k: usize) -> f64 {
         let nz = self.nz;
-        let sy = self.nx * nz;
-        let mut s = 0.0;
+        let sy = self.row_len();
+        let u = &self.u;
+        // Σ c_f u_q over the in-plane faces, in the order +x, −x, +y, −y.
+        let mut lateral = 0.0;
         if i + 1 < self.nx {
-            s += self.cx[p] * self.u[p + nz];
+            lateral += self.cx[p] * u[p + nz];
         }
         if i > 0 {
-            s += self.cx[p - nz] * self.u[p - nz];
+            lateral += self.cx[p - nz] * u[p - nz];
         }
         if j + 1 < self.ny {
-            s += self.cy[p] * self.u[p + sy];
+            lateral += self.cy[p] * u[p + sy];
         }
         if j > 0 {
-            s += self.cy[p - sy] * self.u[p - sy];
+            lateral += self.cy[p - sy] * u[p - sy];
+        }
+        let mut s = self.f[p] + lateral - (self.dfaces[p] + self.sigma[p]) * u[p];
+        if k > 0 {
+            s += self.cz[p - 1] * u[p - 1];
+        }
+        if k + 1 < nz {
+            s += self.cz[p] * u[p + 1];
         }
         s
     }
 
+    /// Writes the residual of row `j` into `out` (zero outside the mask).
+    fn residual_row(&self, j: usize, out: &mut [f64]) {
+        let nz = self.nz;
+        for i in 0..self.nx {
+            for k in 0..nz {
+                let p = (j * self.nx + i) * nz + k;
+                out[i * nz + k] = if self.mask[p] { self.residual_at(i, j, p, k) } else { 0.0 };
+            }
+        }
+    }
+
     /// Computes `r = f − A u` (zero outside the mask).
-    pub fn residual(&mut self) {
-        let nz = self.nz;
-        for j in 0..self.ny {
-            for i in 0..self.nx {
-                let base = (j * self.nx + i) * nz;
-                for k in 0..nz {
-                    let p = base + k;
-                    if !self.mask[p] {
-                        self.r[p] = 0.0;
-                        continue;
-                    }
-                    let mut s = self.f[p] + self.lateral(i, j, p) - (self.dfaces[p] + self.sigma[p]) * self.u[p];
-                    if k > 0 {
-                        s += self.cz[p - 1] * self.u[p - 1];
-                    }
-                    if k + 1 < nz {
-                        s += self.cz[p] * self.u[p + 1];
-                    }
-                    self.r[p] = s;
-                }
-            }
-        }
+    pub fn residual(&mut self, parallel: bool) {
+        let mut r = std::mem::take(&mut self.r);
+        let this = &*self;
+        for_rows(&mut r, this.row_len(), parallel, |j, row| this.residual_row(j, row));
+        self.r = r;
     }
 
-    /// Exact solve of column `(i, j)` with the in-plane neighbours frozen
-    /// (Thomas algorithm; `cp`, `dp` are scratch of length `nz`).
-    fn relax_column(&mut self, i: usize, j: usize, cp: &mut [f64], dp: &mut [f64]) {
-        let nz = self.nz;
-        let base = (j * self.nx + i) * nz;
-        // Forward sweep. Rows outside the mask are the identity with rhs 0, and
-        // their cz couplings are zero, so the column decouples at air gaps.
-        let mut prev_c = 0.0;
-        let mut prev_d = 0.0;
-        for k in 0..nz {
-            let p = base + k;
-            let (a, b, c, d) = if self.mask[p] {
-                let a = if k > 0 { -self.cz[p - 1] } else { 0.0 };
-                let c = if k + 1 < nz { -self.cz[p] } else { 0.0 };
-                (a, self.dfaces[p] + self.sigma[p], c, self.f[p] + self.lateral(i, j, p))
-            } else {
-                (0.0, 1.0, 0.0, 0.0)
-            };
-            let m = b - a * prev_c;
-            let inv = 1.0 / m;
-            prev_c = c * inv;
-            prev_d = (d - a * prev_d) * inv;
-            cp[k] = prev_c;
-            dp[k] = prev_d;
-        }
-        let mut next = 0.0;
-        for k in (0..nz).rev() {
-            let v = dp[k] - cp[k] * next;
-            self.u[base + k] = v;
-            next = v;
-        }
-    }
-
-    /// One red–black z-line Gauss–Seidel sweep.
-    pub fn relax(&mut self, cp: &mut [f64], dp: &mut [f64]) {
-        for colour in 0..2 {
-            for j in 0..self.ny {
-                let start = (j + colour) % 2;
-                let mut i = start;
-                while i < self.nx {
-                    self.relax_column(i, j, cp, dp);
-                    i += 2;
-                }
-            }
-        }
+    /// One red–black z-line Gauss–Seidel sweep ([`super::smoother`]).
+    pub fn relax(&mut self, scratch: &mut SweepScratch, parallel: bool) {
+        sweep(self, scratch, parallel);
     }
 }
 
@@ -236,8 +206,10 @@ pub struct Multigrid {
     pub post: usize,
     /// Sweeps on the coarsest level.
     pub coarse_sweeps: usize,
-    cp: Vec<f64>,
-    dp: Vec<f64>,
+    /// Use the rayon pool on the large levels (results do not depend on it).
+    pub parallel: bool,
+    scratch: SweepScratch,
+    partial: Vec<[f64; 2]>,
 }
 
 impl Multigrid {
@@ -251,7 +223,15 @@ impl Multigrid {
             cy = cy.div_ceil(2);
             levels.push(Level::new(cx, cy, nz));
         }
-        Self { levels, pre, post, coarse_sweeps: 40, cp: vec![0.0; nz], dp: vec![0.0; nz] }
+        Self {
+            levels,
+            pre,
+            post,
+            coarse_sweeps: 40,
+            parallel: true,
+            scratch: SweepScratch::default(),
+            partial: Vec::new(),
+        }
     }
 
     /// The finest level (set its mask, coefficients, `f`, `u`, then call
@@ -263,37 +243,47 @@ impl Multigrid {
     /// Rebuilds every coarse level's mask and coefficients from the finest
     /// (call after the fine mask or coefficients changed).
     pub fn build_coarse(&mut self) {
-        self.levels[0].update_dfaces();
+        let parallel = self.parallel;
+        self.levels[0].update_dfaces(parallel);
         for l in 1..self.levels.len() {
             let (fine_part, coarse_part) = self.levels.split_at_mut(l);
-            coarsen(&fine_part[l - 1], &mut coarse_part[0]);
+            coarsen(&fine_part[l - 1], &mut coarse_part[0], parallel);
         }
     }
 
     /// Re-sums σ onto the coarse levels (call when only σ changed).
     pub fn update_coarse_sigma(&mut self) {
+        let parallel = self.parallel;
         for l in 1..self.levels.len() {
             let (fine_part, coarse_part) = self.levels.split_at_mut(l);
             let (fl, cl) = (&fine_part[l - 1], &mut coarse_part[0]);
-            cl.sigma.iter_mut().for_each(|v| *v = 0.0);
-            let cnx = cl.nx;
-            for_children(fl, cnx, |pf, pc, _, _| cl_add(&mut cl.sigma, pc, fl.sigma[pf]));
+            let csy = cl.row_len();
+            for_rows(&mut cl.sigma, csy, parallel, |jc, row| {
+                row.fill(0.0);
+                for_children_of_row(fl, jc, |pf, q| row[q] += fl.sigma[pf]);
+            });
         }
     }
 
     /// Root-mean-square of `r_p / volume` over the fine mask, after
-    /// recomputing the fine residual.
+    /// recomputing the fine residual (summed by rows, in row order).
     pub fn residual_rms(&mut self, volume: f64) -> f64 {
+        let parallel = self.parallel;
         let l = &mut self.levels[0];
-        l.residual();
-        let (mut s, mut n) = (0.0, 0usize);
-        for (r, m) in l.r.iter().zip(&l.mask) {
-            if *m {
-                s += (r / volume) * (r / volume);
-                n += 1;
+        l.residual(parallel);
+        let l = &*l;
+        let sy = l.row_len();
+        let [s, n] = sum_rows(l.ny, l.len(), parallel, &mut self.partial, |j| {
+            let (mut s, mut n) = (0.0, 0.0);
+            for (r, m) in l.r[j * sy..(j + 1) * sy].iter().zip(&l.mask[j * sy..(j + 1) * sy]) {
+                if *m {
+                    s += (r / volume) * (r / volume);
+                    n += 1.0;
+                }
             }
-        }
-        if n == 0 { 0.0 } else { (s / n as f64).sqrt() }
+            [s, n]
+        });
+        if n == 0.0 { 0.0 } else { (s / n).sqrt() }
     }
 
     /// One V-cycle on the finest level's equations, in place.
@@ -303,106 +293,141 @@ impl Multigrid {
 
     fn cycle(&mut self, l: usize) {
         let last = self.levels.len() - 1;
-        let (cp, dp) = (&mut self.cp, &mut self.dp);
+        let (scratch, parallel) = (&mut self.scratch, self.parallel);
         if l == last {
             for _ in 0..self.coarse_sweeps {
-                self.levels[l].relax(cp, dp);
+                self.levels[l].relax(scratch, parallel);
             }
             return;
         }
         for _ in 0..self.pre {
-            self.levels[l].relax(cp, dp);
+            self.levels[l].relax(scratch, parallel);
         }
-        self.levels[l].residual();
         {
             let (fine_part, coarse_part) = self.levels.split_at_mut(l + 1);
-            let (fl, cl) = (&fine_part[l], &mut coarse_part[0]);
-            cl.f.iter_mut().for_each(|v| *v = 0.0);
-            cl.u.iter_mut().for_each(|v| *v = 0.0);
-            let cnx = cl.nx;
-            for_children(fl, cnx, |pf, pc, _, _| cl_add(&mut cl.f, pc, fl.r[pf]));
+            restrict_residual(&fine_part[l], &mut coarse_part[0], parallel);
         }
         self.cycle(l + 1);
         {
             let (fine_part, coarse_part) = self.levels.split_at_mut(l + 1);
-            prolong_add(&coarse_part[0], &mut fine_part[l]);
+            prolong_add(&coarse_part[0], &mut fine_part[l], parallel);
         }
-        let (cp, dp) = (&mut self.cp, &mut self.dp);
+        let (scratch, parallel) = (&mut self.scratch, self.parallel);
         for _ in 0..self.post {
-            self.levels[l].relax(cp, dp);
+            self.levels[l].relax(scratch, parallel);
         }
     }
 }
 
+/// Calls `add(fine index, index in the coarse row)` for every fine tile
+/// inside the mask whose parent lies in coarse row `jc`, fine rows in
+/// order and within a row `i`, then `k`, ascending (the order fixes the sums).
 #[inline]
-fn cl_add(v: &mut [f64], p: usize, x: f64) {
-    v[p] += x;
-}
-
-/// Calls `f(fine index, coarse index, di, dj)` for every fine tile inside the
-/// fine mask, with `(di, dj)` its offset inside the parent.
-#[inline]
-fn for_children(fl: &Level, cnx: usize, mut f: impl FnMut(usize, usize, usize, usize)) {
+fn for_children_of_row(fl: &Level, jc: usize, mut add: impl FnMut(usize, usize)) {
     let nz = fl.nz;
-    for j in 0..fl.ny {
+    for j in (2 * jc)..(2 * jc + 2).min(fl.ny) {
         for i in 0..fl.nx {
             let bf = (j * fl.nx + i) * nz;
-            let bc = ((j / 2) * cnx + i / 2) * nz;
+            let q = (i / 2) * nz;
             for k in 0..nz {
                 if fl.mask[bf + k] {
-                    f(bf + k, bc + k, i % 2, j % 2);
+                    add(bf + k, q + k);
                 }
             }
         }
     }
+}
+
+/// The coarse right-hand side: the sum of the fine residuals of the (up to
+/// four) children, computed row by row without storing them; the coarse
+/// unknowns start from zero.
+fn restrict_residual(fl: &Level, cl: &mut Level, parallel: bool) {
+    let csy = cl.row_len();
+    let nz = fl.nz;
+    for_rows2(&mut cl.f, &mut cl.u, csy, parallel, |jc, f, u| {
+        f.fill(0.0);
+        u.fill(0.0);
+        for j in (2 * jc)..(2 * jc + 2).min(fl.ny) {
+            for i in 0..fl.nx {
+                let bf = (j * fl.nx + i) * nz;
+                let q = (i / 2) * nz;
+                for k in 0..nz {
+                    if fl.mask[bf + k] {
+                        f[q + k] += fl.residual_at(i, j, bf + k, k);
+                    }
+                }
+            }
+        }
+    });
+}
+
+/// Which fine faces a coarse coefficient collects.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Faces {
+    /// Every fine tile (z faces, Dirichlet sums, σ).
+    All,
+    /// Fine x faces that cross to the next parent.
+    CrossX,
+    /// Fine y faces that cross to the next parent.
+    CrossY,
+}
+
+/// `coarse = Σ weight · fine` over the children selected by `faces`, row by
+/// row (fine rows, then `i`, then `k` ascending: the order fixes the sums).
+fn coarsen_sum(fl: &Level, fine: &[f64], coarse: &mut [f64], csy: usize, weight: f64, faces: Faces, parallel: bool) {
+    let nz = fl.nz;
+    for_rows(coarse, csy, parallel, |jc, row| {
+        row.fill(0.0);
+        for j in (2 * jc)..(2 * jc + 2).min(fl.ny) {
+            let y_cross = j + 1 < fl.ny && j % 2 == 1;
+            for i in 0..fl.nx {
+                // A fine face crosses a coarse face when its far tile lies in the next parent.
+                let take = match faces {
+                    Faces::All => true,
+                    Faces::CrossX => i + 1 < fl.nx && i % 2 == 1,
+                    Faces::CrossY => y_cross,
+                };
+                if take {
+                    let bf = (j * fl.nx + i) * nz;
+                    let q = (i / 2) * nz;
+                    for k in 0..nz {
+                        row[q + k] += weight * fine[bf + k];
+                    }
+                }
+            }
+        }
+    });
 }
 
 /// Coarse mask and coefficients from a fine level (see the module docs).
-fn coarsen(fl: &Level, cl: &mut Level) {
-    for v in [&mut cl.cx, &mut cl.cy, &mut cl.cz, &mut cl.bxy, &mut cl.bz, &mut cl.sigma] {
-        v.iter_mut().for_each(|x| *x = 0.0);
-    }
-    cl.mask.iter_mut().for_each(|m| *m = false);
-    let nz = fl.nz;
-    for j in 0..fl.ny {
-        for i in 0..fl.nx {
-            let bf = (j * fl.nx + i) * nz;
-            let (ic, jc) = (i / 2, j / 2);
-            let bc = (jc * cl.nx + ic) * nz;
-            // A fine x face crosses a coarse face when its right tile lies in the next parent.
-            let x_cross = i + 1 < fl.nx && i % 2 == 1;
-            let y_cross = j + 1 < fl.ny && j % 2 == 1;
-            for k in 0..nz {
-                let (pf, pc) = (bf + k, bc + k);
-                if fl.mask[pf] {
-                    cl.mask[pc] = true;
-                }
-                if x_cross {
-                    cl.cx[pc] += 0.5 * fl.cx[pf];
-                }
-                if y_cross {
-                    cl.cy[pc] += 0.5 * fl.cy[pf];
-                }
-                cl.cz[pc] += fl.cz[pf];
-                cl.bxy[pc] += 0.5 * fl.bxy[pf];
-                cl.bz[pc] += fl.bz[pf];
-                cl.sigma[pc] += fl.sigma[pf];
-            }
-        }
-    }
-    cl.update_dfaces();
+fn coarsen(fl: &Level, cl: &mut Level, parallel: bool) {
+    let csy = cl.row_len();
+    for_rows(&mut cl.mask, csy, parallel, |jc, row| {
+        row.fill(false);
+        for_children_of_row(fl, jc, |_, q| row[q] = true);
+    });
+    coarsen_sum(fl, &fl.cx, &mut cl.cx, csy, 0.5, Faces::CrossX, parallel);
+    coarsen_sum(fl, &fl.cy, &mut cl.cy, csy, 0.5, Faces::CrossY, parallel);
+    coarsen_sum(fl, &fl.cz, &mut cl.cz, csy, 1.0, Faces::All, parallel);
+    coarsen_sum(fl, &fl.bxy, &mut cl.bxy, csy, 0.5, Faces::All, parallel);
+    coarsen_sum(fl, &fl.bz, &mut cl.bz, csy, 1.0, Faces::All, parallel);
+    coarsen_sum(fl, &fl.sigma, &mut cl.sigma, csy, 1.0, Faces::All, parallel);
+    cl.update_dfaces(parallel);
 }
 
 /// `fine.u += P coarse.u` (cell-centred bilinear in x, y; identity in z).
-fn prolong_add(cl: &Level, fl: &mut Level) {
+fn prolong_add(cl: &Level, fl: &mut Level, parallel: bool) {
     let nz = fl.nz;
-    for j in 0..fl.ny {
+    let (fnx, sy) = (fl.nx, fl.row_len());
+    let Level { mask, u, .. } = fl;
+    let mask = &*mask;
+    for_rows(u, sy, parallel, |j, row| {
         let jc = j / 2;
         let jn = if j % 2 == 0 { jc.checked_sub(1) } else { Some(jc + 1).filter(|&v| v < cl.ny) };
-        for i in 0..fl.nx {
+        for i in 0..fnx {
             let ic = i / 2;
             let inb = if i % 2 == 0 { ic.checked_sub(1) } else { Some(ic + 1).filter(|&v| v < cl.nx) };
-            let bf = (j * fl.nx + i) * nz;
+            let bf = (j * fnx + i) * nz;
             let bp = (jc * cl.nx + ic) * nz;
             let bx = inb.map(|iv| (jc * cl.nx + iv) * nz);
             let by = jn.map(|jv| (jv * cl.nx + ic) * nz);
@@ -411,8 +436,7 @@ fn prolong_add(cl: &Level, fl: &mut Level) {
                 _ => None,
             };
             for k in 0..nz {
-                let pf = bf + k;
-                if !fl.mask[pf] {
+                if !mask[bf + k] {
                     continue;
                 }
                 let ep = cl.u[bp + k];
@@ -421,8 +445,8 @@ fn prolong_add(cl: &Level, fl: &mut Level) {
                     _ => ep,
                 };
                 let (ex, ey, exy) = (pick(bx), pick(by), pick(bxy));
-                fl.u[pf] += 0.5625 * ep + 0.1875 * (ex + ey) + 0.0625 * exy;
+                row[i * nz + k] += 0.5625 * ep + 0.1875 * (ex + ey) + 0.0625 * exy;
             }
         }
-    }
+    });
 }

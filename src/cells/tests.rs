@@ -689,6 +689,37 @@ fn same_seed_same_colony_different_seed_differs() {
 }
 
 #[test]
+fn colony_fields_and_residuals_do_not_depend_on_the_thread_count() {
+    // 96² × 14 tiles: the fine multigrid level and the geometry run on the
+    // pool in blocks of rows (3 threads: blocks of unequal size).
+    let mut p = CellsParams { nx: 96, ny: 96, nz: 8, nz_agar: 6, k_w: 0.01, ..CellsParams::default() };
+    p.inoculum.radius = 24.0;
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut s = CellsPipeline::new(&p, 7).unwrap();
+            for _ in 0..3 {
+                s.step().unwrap();
+            }
+            s
+        })
+    };
+    let bits = |s: &CellsPipeline| -> Vec<u64> {
+        let fields = s.fields().into_iter().flat_map(|(_, f)| f.data.clone());
+        let chem = s.chemistry().c_n.iter().chain(&s.chemistry().c_w).copied();
+        let metrics = s.metrics().into_iter().map(|(_, v)| v);
+        fields.chain(chem).chain(metrics).map(f64::to_bits).collect()
+    };
+    let one = run(1);
+    assert!(one.chemistry().report_n.cycles > 0 && one.last_counts().divisions > 0);
+    for threads in [2, 3] {
+        let other = run(threads);
+        assert_eq!(other.colony(), one.colony(), "{threads} threads");
+        assert!(bits(&other) == bits(&one), "{threads} threads: fields or metrics differ");
+    }
+}
+
+#[test]
 fn deaths_in_one_step_follow_their_probabilities() {
     let mut p = CellsParams { nx: 32, ny: 32, nz: 8, nz_agar: 6, k_w: 0.01, ..CellsParams::default() };
     p.inoculum.radius = 10.0;

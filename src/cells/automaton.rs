@@ -194,32 +194,48 @@ pub fn moves(paths: PushPaths) -> &'static [Move] {
     }
 }
 
-/// Neighbours of tile `b` inside the grid by `moves`, with the move lengths.
-#[inline]
-fn neighbours(c: &Colony, b: usize, moves: &[Move]) -> ([(u32, u32); 10], usize) {
+/// Calls `f(z, |move|)` for the neighbours `z` of tile `b` inside the grid,
+/// in the order of [`ISOTROPIC_MOVES`] (its first six, the face moves, when
+/// `diagonals` is false), until `f` returns true; returns whether it did.
+/// The order matters: a push draws among its candidate moves in it.
+#[inline(always)]
+fn any_neighbour(c: &Colony, b: usize, diagonals: bool, mut f: impl FnMut(usize, u32) -> bool) -> bool {
     // Tile indices fit in u32 (validated), and 32-bit division is the cheaper one.
     let (nz, nx) = (c.nz as u32, c.nx as u32);
     let col = b as u32 / nz;
     let (i, j, k) = (col % nx, col / nx, b as u32 % nz);
-    let (sx, sy) = (c.nz as i64, (c.nx * c.nz) as i64);
-    let mut out = [(0u32, 0u32); 10];
-    let mut n = 0;
-    for &(di, dj, dk, w) in moves {
-        let (ni, nj, nk) = (i as i64 + di as i64, j as i64 + dj as i64, k as i64 + dk as i64);
-        if ni < 0 || nj < 0 || nk < 0 || ni >= c.nx as i64 || nj >= c.ny as i64 || nk >= c.nz as i64 {
-            continue;
-        }
-        out[n] = ((b as i64 + di as i64 * sx + dj as i64 * sy + dk as i64) as u32, w);
-        n += 1;
+    let (sx, sy) = (c.nz, c.nx * c.nz);
+    let (xl, xh, yl, yh) = (i > 0, i + 1 < nx, j > 0, j + 1 < c.ny as u32);
+    if (xh && f(b + sx, UNIT))
+        || (xl && f(b - sx, UNIT))
+        || (yh && f(b + sy, UNIT))
+        || (yl && f(b - sy, UNIT))
+        || (k + 1 < nz && f(b + 1, UNIT))
+        || (k > 0 && f(b - 1, UNIT))
+    {
+        return true;
     }
-    (out, n)
+    diagonals
+        && ((xh && yh && f(b + sx + sy, DIAGONAL))
+            || (xh && yl && f(b + sx - sy, DIAGONAL))
+            || (xl && yh && f(b - sx + sy, DIAGONAL))
+            || (xl && yl && f(b - sx - sy, DIAGONAL)))
+}
+
+/// Calls `f(z, |move|)` for every neighbour of `b` ([`any_neighbour`]'s order).
+#[inline(always)]
+pub(super) fn for_neighbours(c: &Colony, b: usize, diagonals: bool, mut f: impl FnMut(usize, u32)) {
+    any_neighbour(c, b, diagonals, |z, w| {
+        f(z, w);
+        false
+    });
 }
 
 /// Scratch for the rules (no allocation per division).
 #[derive(Clone, Debug, Default)]
 pub struct Automaton {
-    /// Lattice moves of the pushes.
-    moves: &'static [Move],
+    /// Pushes may use the in-plane diagonal moves ([`PushPaths::Isotropic`]).
+    diagonals: bool,
     /// Distance to the interface per tile, in chamfer units, up to
     /// `horizon` ([`FAR`] beyond; module docs). During a repair the tiles of
     /// the affected set carry the [`AFFECTED`] bit.
@@ -251,7 +267,7 @@ impl Automaton {
     /// Scratch sized for `colony`, pushing along `paths`.
     pub fn new(colony: &Colony, paths: PushPaths) -> Self {
         let n = colony.state.len();
-        Self { moves: moves(paths), dist: vec![FAR; n], ..Self::default() }
+        Self { diagonals: paths == PushPaths::Isotropic, dist: vec![FAR; n], ..Self::default() }
     }
 
     /// Reabsorption: each dead cell with ≥ `m` live face neighbours becomes a
@@ -383,14 +399,14 @@ impl Automaton {
     /// through it, up to the horizon, and queues them.
     #[inline]
     fn relax_from(&mut self, c: &Colony, b: usize, d: u32) {
-        let (nb, m) = neighbours(c, b, self.moves);
-        for &(y, w) in &nb[..m] {
-            let (y, dy) = (y as usize, d + w);
-            if c.state[y].occupied() && dy <= self.horizon && u32::from(self.dist[y]) > dy {
-                self.dist[y] = dy as Distance;
-                self.queue.push(dy, y as u32);
+        let (dist, queue, horizon) = (&mut self.dist, &mut self.queue, self.horizon);
+        for_neighbours(c, b, self.diagonals, |y, w| {
+            let dy = d + w;
+            if c.state[y].occupied() && dy <= horizon && u32::from(dist[y]) > dy {
+                dist[y] = dy as Distance;
+                queue.push(dy, y as u32);
             }
-        }
+        });
     }
 
     /// Places a newborn next to the cell at `b0` by shifting a shortest
@@ -417,17 +433,16 @@ impl Automaton {
         self.path.push(b0 as u32);
         let (mut b, mut d) = (b0, l0);
         while d > 0 {
-            let (nb, m) = neighbours(c, b, self.moves);
             let mut cand = [(0u32, 0u32); 10];
             let mut nc = 0;
-            for &(y, w) in &nb[..m] {
+            for_neighbours(c, b, self.diagonals, |y, w| {
                 // Finite distances only on occupied tiles and the interface (0).
-                let dy = u32::from(self.dist[y as usize]);
+                let dy = u32::from(self.dist[y]);
                 if dy + w == d {
-                    cand[nc] = (y, dy);
+                    cand[nc] = (y as u32, dy);
                     nc += 1;
                 }
-            }
+            });
             debug_assert!(nc > 0, "distance field out of date at tile {b}");
             let pick = if nc > 1 { rng.random_range(0..nc as u32) as usize } else { 0 };
             (b, d) = (cand[pick].0 as usize, cand[pick].1);
@@ -477,6 +492,13 @@ impl Automaton {
     /// Keeps the field exact after the interface tile `t` became occupied
     /// (module docs: increase from `t`, then decrease from the tile above).
     fn repair_after_fill(&mut self, c: &Colony, t: usize) {
+        self.find_affected(c, t);
+        self.resolve_affected(c, t);
+    }
+
+    /// Increase repair, first half: marks the tiles whose every shortest
+    /// path ran through `t` (listed in `affected`).
+    fn find_affected(&mut self, c: &Colony, t: usize) {
         // 1. Affected set, decided in order of old distance (t had 0): a tile
         //    is affected when none of its parents (neighbours z with
         //    d(z) + w = d) is unaffected. Parents are nearer, so they are all
@@ -492,29 +514,33 @@ impl Automaton {
             if self.dist[y] & AFFECTED != 0 {
                 continue;
             }
-            let (nb, m) = neighbours(c, y, self.moves);
             if y != t {
                 let dist = &self.dist;
-                if nb[..m].iter().any(|&(z, w)| u32::from(dist[z as usize]) + w == dy) {
+                if any_neighbour(c, y, self.diagonals, |z, w| u32::from(dist[z]) + w == dy) {
                     continue;
                 }
             }
             self.dist[y] |= AFFECTED;
             self.affected.push(y as u32);
-            for &(z, w) in &nb[..m] {
-                if u32::from(self.dist[z as usize]) == dy + w {
-                    self.queue.push(dy + w, z);
+            let (dist, queue) = (&self.dist, &mut self.queue);
+            for_neighbours(c, y, self.diagonals, |z, w| {
+                if u32::from(dist[z]) == dy + w {
+                    queue.push(dy + w, z as u32);
                 }
-            }
+            });
         }
+    }
+    /// Increase repair, second half, then the decrease repair from the
+    /// tile above `t`.
+    fn resolve_affected(&mut self, c: &Colony, t: usize) {
         // Re-solve the affected tiles from their unaffected neighbours.
         for &a in &self.affected {
             self.dist[a as usize] = FAR;
         }
         self.seeds.clear();
         for &a in &self.affected {
-            let (nb, m) = neighbours(c, a as usize, self.moves);
-            let best = nb[..m].iter().map(|&(z, w)| u32::from(self.dist[z as usize]) + w).min().unwrap_or(u32::MAX);
+            let mut best = u32::MAX;
+            for_neighbours(c, a as usize, self.diagonals, |z, w| best = best.min(u32::from(self.dist[z]) + w));
             if best <= self.horizon {
                 self.seeds.push((best, a));
             }
@@ -565,6 +591,7 @@ impl Automaton {
 
 /// Live cells among the six face neighbours of biofilm tile `b`.
 pub fn live_neighbours(c: &Colony, b: usize) -> usize {
-    let (nb, m) = neighbours(c, b, &FACE_MOVES);
-    nb[..m].iter().filter(|&&(y, _)| c.state[y as usize] == CellState::Alive).count()
+    let mut n = 0;
+    for_neighbours(c, b, false, |y, _| n += usize::from(c.state[y] == CellState::Alive));
+    n
 }

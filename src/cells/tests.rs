@@ -1,6 +1,6 @@
 //! Tests of the cells module against analytic results and invariants.
 
-use super::automaton::{Automaton, FAR, StepCounts, TileField, UNIT, moves};
+use super::automaton::{Automaton, FAR, StepCounts, TileField, UNIT, for_neighbours, moves};
 use super::colony::{CellState, Colony};
 use super::diffusion::{Monod, Stop, solve_linear, solve_monod};
 use super::ensemble::ensemble_strain;
@@ -472,6 +472,29 @@ fn distance_field_pushes_are_shortest_and_field_stays_exact() {
     eprintln!("distance-field pushes: {pushes} checked, {blocked} blocked, longest {longest}");
     // The random colonies exercise long paths and blocking.
     assert!(pushes > 2000 && blocked > 100 && longest > 8 * u64::from(UNIT), "{pushes} {blocked} {longest}");
+}
+
+#[test]
+fn neighbour_visits_follow_the_move_lists_in_order() {
+    // The push draws among its candidates in visiting order, so the order is
+    // part of the model: that of `moves`, cut at the box.
+    let c = Colony::empty(5, 4, 3, 1.0);
+    for paths in [PushPaths::Isotropic, PushPaths::Faces] {
+        for b in 0..c.state.len() {
+            let (i, j, k) = c.coords(b);
+            let expect: Vec<(usize, u32)> = moves(paths)
+                .iter()
+                .filter_map(|&(di, dj, dk, w)| {
+                    let (ni, nj, nk) = (i as i32 + di, j as i32 + dj, k as i32 + dk);
+                    let inside = (0..5).contains(&ni) && (0..4).contains(&nj) && (0..3).contains(&nk);
+                    inside.then(|| (c.idx(ni as usize, nj as usize, nk as usize), w))
+                })
+                .collect();
+            let mut got = Vec::new();
+            for_neighbours(&c, b, paths == PushPaths::Isotropic, |z, w| got.push((z, w)));
+            assert_eq!(got, expect, "{paths:?}, tile {b}");
+        }
+    }
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! Tests of the cells module against analytic results and invariants.
 
-use super::automaton::{Automaton, StepCounts, TileField, UNIT, moves};
+use super::automaton::{Automaton, FAR, StepCounts, TileField, UNIT, for_neighbours, moves};
 use super::colony::{CellState, Colony};
 use super::diffusion::{Monod, Stop, solve_linear, solve_monod};
 use super::ensemble::ensemble_strain;
@@ -462,7 +462,7 @@ fn distance_field_pushes_are_shortest_and_field_stays_exact() {
             }
             c.check_invariants().unwrap_or_else(|e| panic!("trial {trial} push {t}: {e}"));
             // The incrementally repaired field equals a rebuild from scratch.
-            fresh.rebuild_field(&c);
+            fresh.rebuild_field(&c, aut.horizon());
             if aut.interface_distance() != fresh.interface_distance() {
                 let b = (0..c.state.len()).find(|&b| aut.interface_distance()[b] != fresh.interface_distance()[b]);
                 panic!("trial {trial} push {t}: field differs first at tile {b:?}");
@@ -472,6 +472,56 @@ fn distance_field_pushes_are_shortest_and_field_stays_exact() {
     eprintln!("distance-field pushes: {pushes} checked, {blocked} blocked, longest {longest}");
     // The random colonies exercise long paths and blocking.
     assert!(pushes > 2000 && blocked > 100 && longest > 8 * u64::from(UNIT), "{pushes} {blocked} {longest}");
+}
+
+#[test]
+fn neighbour_visits_follow_the_move_lists_in_order() {
+    // The push draws among its candidates in visiting order, so the order is
+    // part of the model: that of `moves`, cut at the box.
+    let c = Colony::empty(5, 4, 3, 1.0);
+    for paths in [PushPaths::Isotropic, PushPaths::Faces] {
+        for b in 0..c.state.len() {
+            let (i, j, k) = c.coords(b);
+            let expect: Vec<(usize, u32)> = moves(paths)
+                .iter()
+                .filter_map(|&(di, dj, dk, w)| {
+                    let (ni, nj, nk) = (i as i32 + di, j as i32 + dj, k as i32 + dk);
+                    let inside = (0..5).contains(&ni) && (0..4).contains(&nj) && (0..3).contains(&nk);
+                    inside.then(|| (c.idx(ni as usize, nj as usize, nk as usize), w))
+                })
+                .collect();
+            let mut got = Vec::new();
+            for_neighbours(&c, b, paths == PushPaths::Isotropic, |z, w| got.push((z, w)));
+            assert_eq!(got, expect, "{paths:?}, tile {b}");
+        }
+    }
+}
+
+#[test]
+fn field_within_a_horizon_is_the_full_field_cut_there() {
+    // A full-height disc: the interior lies up to 14 tile lengths from the rim.
+    let mut p = CellsParams { nx: 40, ny: 40, nz: 4, ..CellsParams::default() };
+    p.inoculum.radius = 14.0;
+    p.inoculum.thickness = 4.0;
+    let c = Colony::inoculate(p.nx, p.ny, p.nz, p.a, &p.inoculum);
+    for paths in [PushPaths::Isotropic, PushPaths::Faces] {
+        let mut full = Automaton::new(&c, paths);
+        full.rebuild_field(&c, 10_000);
+        let mut cut = Automaton::new(&c, paths);
+        cut.rebuild_field(&c, 6);
+        let limit = 6 * UNIT;
+        let (mut kept, mut dropped) = (0, 0);
+        for (b, (&d, &e)) in full.interface_distance().iter().zip(cut.interface_distance()).enumerate() {
+            if u32::from(d) <= limit {
+                assert_eq!(e, d, "{paths:?}: tile {b} within the horizon");
+                kept += 1;
+            } else {
+                assert_eq!(e, FAR, "{paths:?}: tile {b} beyond the horizon at {d}");
+                dropped += u32::from(d != FAR);
+            }
+        }
+        assert!(kept > 1000 && dropped > 100, "{paths:?}: {kept} kept, {dropped} dropped");
+    }
 }
 
 #[test]
@@ -486,7 +536,7 @@ fn division_on_a_capped_colony_matches_the_reference_lengths() {
     let mut aut = Automaton::new(&c, PushPaths::Isotropic);
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut counts = StepCounts::default();
-    aut.rebuild_field(&c);
+    aut.rebuild_field(&c, 64);
     let ids: Vec<u32> = (0..c.pos.len() as u32).collect();
     let mut total = 0;
     for (q, &id) in ids.iter().enumerate() {
@@ -499,7 +549,7 @@ fn division_on_a_capped_colony_matches_the_reference_lengths() {
     }
     c.check_invariants().unwrap();
     let mut fresh = Automaton::new(&c, PushPaths::Isotropic);
-    fresh.rebuild_field(&c);
+    fresh.rebuild_field(&c, aut.horizon());
     assert_eq!(aut.interface_distance(), fresh.interface_distance());
     eprintln!("capped disc: {} divisions, mean push {:.2}", ids.len(), total as f64 / ids.len() as f64);
     assert!(total as f64 / ids.len() as f64 > 2.0);
@@ -659,6 +709,37 @@ fn same_seed_same_colony_different_seed_differs() {
     // Thread count does not matter for the ensemble.
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| run(4));
     assert_eq!(bits(&one), bits(&a));
+}
+
+#[test]
+fn colony_fields_and_residuals_do_not_depend_on_the_thread_count() {
+    // 96² × 14 tiles: the fine multigrid level and the geometry run on the
+    // pool in blocks of rows (3 threads: blocks of unequal size).
+    let mut p = CellsParams { nx: 96, ny: 96, nz: 8, nz_agar: 6, k_w: 0.01, ..CellsParams::default() };
+    p.inoculum.radius = 24.0;
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut s = CellsPipeline::new(&p, 7).unwrap();
+            for _ in 0..3 {
+                s.step().unwrap();
+            }
+            s
+        })
+    };
+    let bits = |s: &CellsPipeline| -> Vec<u64> {
+        let fields = s.fields().into_iter().flat_map(|(_, f)| f.data.clone());
+        let chem = s.chemistry().c_n.iter().chain(&s.chemistry().c_w).copied();
+        let metrics = s.metrics().into_iter().map(|(_, v)| v);
+        fields.chain(chem).chain(metrics).map(f64::to_bits).collect()
+    };
+    let one = run(1);
+    assert!(one.chemistry().report_n.cycles > 0 && one.last_counts().divisions > 0);
+    for threads in [2, 3] {
+        let other = run(threads);
+        assert_eq!(other.colony(), one.colony(), "{threads} threads");
+        assert!(bits(&other) == bits(&one), "{threads} threads: fields or metrics differ");
+    }
 }
 
 #[test]

@@ -10,6 +10,7 @@
 //! fields. `tools/plate_bench.sh` runs the numpy reference of the same
 //! scheme first, for a ratio measured on the same machine.
 
+use biofilm::plate::poro::PoroParams;
 use biofilm::plate::{FilmLayout, PlateParams, PlatePipeline, ResidualStrainSpec};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
@@ -47,5 +48,41 @@ fn plate(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, plate);
+/// The `poroelastic` effect's cost: a swelling disc (radius 0.35 N, the
+/// `swelling_disc` film and water parameters) with and without the effect,
+/// serial lean steps.
+fn poro(c: &mut Criterion) {
+    let mut g = c.benchmark_group("plate_poro_step");
+    g.sample_size(20);
+    for n in [256usize] {
+        let r = 0.35 * n as f64;
+        let p = PlateParams {
+            n,
+            sub_poisson: 0.25,
+            layout: FilmLayout::Disc { radius: r, edge: 3.0 },
+            ..PlateParams::default()
+        };
+        let po = PoroParams {
+            phi0: 0.9,
+            osmotic_pressure: 1.2,
+            permeability: 0.05,
+            film_viscosity: 10.0,
+            agar_conductance: 4.5e-3,
+            substeps: 2,
+            ..PoroParams::default()
+        };
+        for on in [false, true] {
+            let mut s = PlatePipeline::new(&p, ResidualStrainSpec::None, 1).expect("benchmark plate");
+            if on {
+                s.enable_poro(&po).expect("poroelastic effect");
+            }
+            s.run(5).expect("warm-up steps");
+            let id = format!("{n}/disc/{}/lean", if on { "poroelastic" } else { "off" });
+            g.bench_function(BenchmarkId::from_parameter(&id), |b| b.iter(|| s.step_spectra().expect("step")));
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, plate, poro);
 criterion_main!(benches);

@@ -147,4 +147,5 @@ fn print_plate_groups(p: &Preset) {
          substrate relaxation time {:.3e}",
         p.dt, g.dt_ratio, g.dt_explicit_biharmonic, g.t_relax
     );
+    crate::plate::poro::check_lines(p).iter().for_each(|l| println!("{l}"));
 }

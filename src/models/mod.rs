@@ -8,6 +8,7 @@ pub mod draw;
 pub mod flow_field;
 pub mod helix;
 pub mod plate;
+pub mod poro_view;
 pub mod rod;
 
 use crate::preset::{ModelKind, SceneSpec};

@@ -3,7 +3,9 @@
 //! a prescribed residual strain (`[residual]`) or, with the `cells` effect,
 //! by the automaton's residual strain (`[cells]`, optionally TV-filtered
 //! with `denoise`), alternating one automaton step with
-//! `coupling.plate_steps` plate steps.
+//! `coupling.plate_steps` plate steps. With the `poroelastic` effect the
+//! film also takes up and moves water (`[poro]`, `docs/poroelastic.md`),
+//! which swells and softens it.
 
 use super::cells::CellsModel;
 use super::{BuildError, metric};
@@ -68,8 +70,11 @@ fn abs_quantile(f: &Field2, q: f64, floor: f64) -> f64 {
 }
 
 fn sim_error(e: PlateError) -> SimError {
-    let hint = Some("try a smaller dt or a larger plate.stress_stab (see `biofilm check`)".to_string());
-    SimError { message: e.to_string(), place: "plate".into(), hint }
+    let (place, hint) = match &e {
+        PlateError::Poro(_) => ("plate/poro", "try more poro.substeps or a smaller dt (see `biofilm check`)"),
+        _ => ("plate", "try a smaller dt or a larger plate.stress_stab (see `biofilm check`)"),
+    };
+    SimError { message: e.to_string(), place: place.into(), hint: Some(hint.to_string()) }
 }
 
 impl PlateModel {
@@ -84,6 +89,12 @@ impl PlateModel {
         let plate = PlatePipeline::new(&params, spec, p.seed).map_err(|e| BuildError::Setup(e.to_string()))?;
         let mut m = Self { plate, cells, coupling, steps: 0, dx: params.dx, ranges: [0.0; 6] };
         m.couple().map_err(|e| BuildError::Setup(e.message))?;
+        // After the automaton's first footprint: the colony's water starts there.
+        if scene.has(Effect::Poroelastic)
+            && let Some(po) = &p.poro
+        {
+            m.plate.enable_poro(po).map_err(|e| BuildError::Setup(e.to_string()))?;
+        }
         Ok(m)
     }
 
@@ -212,12 +223,14 @@ impl Model for PlateModel {
         if let Some(c) = &mut self.cells {
             items.extend(c.frame());
         }
+        items.extend(super::poro_view::frame(&self.plate));
         items
     }
 
     fn metrics(&mut self) -> Vec<(&'static str, f64)> {
         self.plate.sync_fields();
         let mut m = self.plate.metrics();
+        m.extend(super::poro_view::plot_metrics(&self.plate));
         if let Some(c) = &mut self.cells {
             m.extend(c.metrics());
         }
@@ -237,7 +250,7 @@ impl Model for PlateModel {
         if self.cells.is_some() {
             images.push(ImagePanel { name: "cells (top view)".into(), path: "cells/state".into() });
         }
-        Layout {
+        let mut layout = Layout {
             views3d: vec![Panel3D { name: "film".into(), contents: vec!["plate/surface".into()] }],
             plots: vec![
                 Layout::plot("max |ξ|", &["max_abs_xi"]),
@@ -246,7 +259,9 @@ impl Model for PlateModel {
                 Layout::plot("energy", &["energy_stretch", "energy_bend", "energy_substrate"]),
             ],
             images,
-        }
+        };
+        super::poro_view::extend_layout(&self.plate, &mut layout);
+        layout
     }
 
     fn summary(&mut self) -> Map<String, Value> {
@@ -269,6 +284,7 @@ impl Model for PlateModel {
         m.insert("core_rms_height".into(), json!(core));
         m.insert("corona_rms_height".into(), json!(corona));
         m.insert("groups".into(), json!(format!("{:?}", self.plate.groups())));
+        super::poro_view::summary(&self.plate, &mut m);
         if let Some(c) = &mut self.cells {
             for (k, v) in c.summary() {
                 m.insert(format!("cells_{k}").replace("cells_cells_", "cells_"), v);

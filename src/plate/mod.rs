@@ -13,10 +13,12 @@
 //! soft corona around a hard core. The growth moment `C_M` of eq.
 //! `plategrowth1bis` is supported and zero by default (see [`residual`]).
 //!
+//! Water migration and swelling are the optional `poroelastic` stage
+//! ([`poro`], `docs/poroelastic.md`); without it the corona is a prescribed
+//! modulus field.
+//!
 //! What is not: finite rotations beyond FvK, thick substrates (the
-//! thin-layer limit `k h_v ≪ 1` is assumed, as in the paper), water
-//! migration / swelling dynamics (the corona is a prescribed modulus field),
-//! contact or adhesion failure, non-periodic boundaries (the grid is a
+//! thin-layer limit `k h_v ≪ 1` is assumed, as in the paper), contact or adhesion failure, non-periodic boundaries (the grid is a
 //! periodic cell; keep the colony away from the edges).
 //!
 //! Numerics: semi-implicit Fourier spectral step with a stabilised split
@@ -32,6 +34,7 @@ pub mod mesh;
 pub mod metrics;
 pub mod params;
 pub mod passes;
+pub mod poro;
 pub mod residual;
 pub mod spectral_step;
 
@@ -94,6 +97,9 @@ pub enum PlateError {
         /// Row.
         j: usize,
     },
+    /// The poroelastic stage failed (see [`poro::PoroError`]).
+    #[error(transparent)]
+    Poro(#[from] poro::PoroError),
 }
 
 /// Driver: parameters, material, state and solver of one plate simulation.
@@ -109,6 +115,8 @@ pub struct PlatePipeline {
     /// The real-space fields (`state.xi`, the solver's derived fields)
     /// describe an earlier state than the spectra (after lean steps).
     stale: bool,
+    /// The `poroelastic` stage, when the effect is on.
+    poro: Option<Box<poro::PoroStage>>,
 }
 
 fn check_field(what: &'static str, f: &Field2, n: usize) -> Result<(), PlateError> {
@@ -159,8 +167,17 @@ impl PlatePipeline {
         solver.analyse_xi(&mut state);
         solver.refresh(params, &mut state, &material);
         let (core, corona) = metrics::core_corona(&material);
-        let mut s =
-            Self { params: params.clone(), state, material, solver, core, corona, pattern_radius: 0.0, stale: false };
+        let mut s = Self {
+            params: params.clone(),
+            state,
+            material,
+            solver,
+            core,
+            corona,
+            pattern_radius: 0.0,
+            stale: false,
+            poro: None,
+        };
         s.pattern_radius = s.estimate_pattern_radius();
         Ok(s)
     }
@@ -204,6 +221,7 @@ impl PlatePipeline {
     }
 
     fn advance(&mut self, store: bool) -> Result<(), PlateError> {
+        self.poro_stage()?;
         let r = self.solver.step(&self.params, &mut self.state, &self.material, store);
         // A failed step located the bad cell in freshly written fields.
         self.stale = !store && r.is_ok();
@@ -248,7 +266,8 @@ impl PlatePipeline {
 
     /// The stage names in the order they run.
     pub fn stage_names(&self) -> Vec<&'static str> {
-        self.stages().iter().map(|s| s.name()).collect()
+        let poro = self.poro.as_deref().map_or(&[][..], |p| p.steps());
+        poro.iter().map(|s| s.name()).chain(self.stages().iter().map(|s| s.name())).collect()
     }
 
     /// Reference modulus of the stabilised split.
@@ -267,6 +286,9 @@ impl PlatePipeline {
     pub fn set_residual_strain(&mut self, residual: ResidualStrain) -> Result<(), PlateError> {
         check_residual(&residual, self.params.n)?;
         self.material.residual = residual;
+        if let Some(p) = self.poro.as_deref_mut() {
+            p.rebase_residual(&mut self.material);
+        }
         self.solver.refresh(&self.params, &mut self.state, &self.material);
         if !matches!(self.params.layout, FilmLayout::Disc { .. } | FilmLayout::Corona { .. }) {
             self.pattern_radius = self.estimate_pattern_radius();
@@ -281,6 +303,9 @@ impl PlatePipeline {
         let young = film::modulus_from_mask(mask, self.params.young, self.params.outside_ratio);
         let mut m = mask.clone();
         m.data.iter_mut().for_each(|v| *v = v.clamp(0.0, 1.0));
+        if let Some(p) = self.poro.as_deref_mut() {
+            p.follow_mask(&m);
+        }
         self.material.mask = m;
         self.set_modulus(&young)
     }
@@ -292,6 +317,9 @@ impl PlatePipeline {
             return Err(PlateError::Invalid(Invalid::new("young(x)", young.data[k], "> 0 everywhere")));
         }
         self.material.young = young.clone();
+        if let Some(p) = self.poro.as_deref_mut() {
+            p.rebase_young(&mut self.material);
+        }
         self.solver.set_material(&self.params, &self.material);
         self.solver.refresh(&self.params, &mut self.state, &self.material);
         let (core, corona) = metrics::core_corona(&self.material);

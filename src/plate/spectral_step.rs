@@ -291,6 +291,9 @@ pub struct SpectralSolver {
     stab: f64,
     /// Finite-check sum of the last row pass (for [`Stage::FiniteCheck`]).
     check: f64,
+    /// Run the bending remainder even for a uniform modulus equal to
+    /// `E_ref` (a modulus that will vary, see [`Self::mark_variable_modulus`]).
+    variable: bool,
     stages: Vec<Stage>,
     fft: Fft2,
     passes: Passes,
@@ -346,6 +349,7 @@ impl SpectralSolver {
             stress_stab: params.stress_stab,
             stab: 0.0,
             check: 0.0,
+            variable: false,
             stages: Vec::new(),
             passes: Passes::new(n, params.parallel),
             fft,
@@ -363,7 +367,7 @@ impl SpectralSolver {
         let k = &mut self.scheme;
         k.e_ref = params.ref_factor * emax;
         k.d_ref = params.d_of(k.e_ref);
-        let uniform = emin == emax && params.ref_factor == 1.0;
+        let uniform = !self.variable && emin == emax && params.ref_factor == 1.0;
         let (n, nh, dt) = (k.n, k.kx.len(), k.dt);
         let eb_ref = k.e_ref / (1.0 - k.nu * k.nu);
         for i in 0..nh {
@@ -411,6 +415,13 @@ impl SpectralSolver {
             (false, false) => (analysed::QY + 1, synth::UXY + 1),
         };
         self.passes.set_fields(n_in, n_out);
+    }
+
+    /// From now on the modulus field may vary between steps without
+    /// [`Self::set_material`]: the bending remainder runs even while it is
+    /// uniform (call [`Self::set_material`] next).
+    pub fn mark_variable_modulus(&mut self) {
+        self.variable = true;
     }
 
     /// The stage list, in run order.

@@ -49,11 +49,14 @@ pub enum Effect {
     Denoise,
     /// Residual strains of the film from the cellular automaton (`[cells]`, `[coupling]`).
     Cells,
+    /// Water migration in the film: Darcy flux, intake from the agar,
+    /// swelling strain and softening, thin-film creep (`[poro]`).
+    Poroelastic,
 }
 
 impl Effect {
     /// Every effect, in the order `biofilm check` lists them.
-    pub const ALL: [Effect; 9] = [
+    pub const ALL: [Effect; 10] = [
         Effect::Twist,
         Effect::Walls,
         Effect::FluidDrag,
@@ -63,6 +66,7 @@ impl Effect {
         Effect::EndLoad,
         Effect::Denoise,
         Effect::Cells,
+        Effect::Poroelastic,
     ];
 
     /// The preset key.
@@ -77,15 +81,16 @@ impl Effect {
             Effect::EndLoad => "end_load",
             Effect::Denoise => "denoise",
             Effect::Cells => "cells",
+            Effect::Poroelastic => "poroelastic",
         }
     }
 
     /// Models the effect applies to.
     pub fn applies_to(self, m: ModelKind) -> bool {
         match m {
-            ModelKind::Rod => !matches!(self, Effect::Denoise | Effect::Cells),
+            ModelKind::Rod => !matches!(self, Effect::Denoise | Effect::Cells | Effect::Poroelastic),
             ModelKind::Cells => matches!(self, Effect::Denoise),
-            ModelKind::Plate => matches!(self, Effect::Denoise | Effect::Cells),
+            ModelKind::Plate => matches!(self, Effect::Denoise | Effect::Cells | Effect::Poroelastic),
         }
     }
 }

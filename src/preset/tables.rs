@@ -60,6 +60,10 @@ pub struct Preset {
     /// How the automaton drives the film (`cells` effect).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coupling: Option<crate::plate::CouplingParams>,
+    /// The film's water: poroelastic transport, intake and swelling
+    /// (`poroelastic` effect).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poro: Option<crate::plate::poro::PoroParams>,
     /// TV denoising of the residual strains (`denoise` effect).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub denoise: Option<crate::denoise::TvParams>,

@@ -72,8 +72,9 @@ fn plate(p: &Preset, warnings: &mut Vec<String>) -> Result<(), Invalid> {
     if let Some(c) = &p.coupling {
         c.validate().map_err(|e| e.within("coupling"))?;
     }
+    crate::plate::poro::validate_scene(p, warnings)?;
     if !p.effects.contains(&Effect::Cells) {
-        if p.residual.is_none() {
+        if p.residual.is_none() && !p.effects.contains(&Effect::Poroelastic) {
             warnings.push("no [residual] and no `cells` effect: the film has no residual strain".into());
         }
         return Ok(());

@@ -52,6 +52,9 @@ pub enum Effect {
     Denoise,
     /// Residual strains of the film from the cellular automaton (`[cells]`, `[coupling]`).
     Cells,
+    /// Water migration in the film: Darcy flux, intake from the agar,
+    /// swelling strain and softening, thin-film creep (`[poro]`).
+    Poroelastic,
 }
 
 impl Effect {
@@ -67,6 +70,7 @@ impl Effect {
         Effect::EndLoad,
         Effect::Denoise,
         Effect::Cells,
+        Effect::Poroelastic,
     ];
 
     /// The preset key.
@@ -82,15 +86,16 @@ impl Effect {
             Effect::EndLoad => "end_load",
             Effect::Denoise => "denoise",
             Effect::Cells => "cells",
+            Effect::Poroelastic => "poroelastic",
         }
     }
 
     /// Models the effect applies to.
     pub fn applies_to(self, m: ModelKind) -> bool {
         match m {
-            ModelKind::Rod => !matches!(self, Effect::Denoise | Effect::Cells),
+            ModelKind::Rod => !matches!(self, Effect::Denoise | Effect::Cells | Effect::Poroelastic),
             ModelKind::Cells => matches!(self, Effect::Denoise),
-            ModelKind::Plate => matches!(self, Effect::Denoise | Effect::Cells),
+            ModelKind::Plate => matches!(self, Effect::Denoise | Effect::Cells | Effect::Poroelastic),
         }
     }
 }

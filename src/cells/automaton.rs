@@ -157,7 +157,7 @@ pub const FAR: Distance = Distance::MAX;
 /// set; distances inside the horizon stay below it.
 const AFFECTED: Distance = 1 << (Distance::BITS - 1);
 
-/// Longest horizon in tile lengths (distances stay below [`AFFECTED`]).
+/// Longest horizon in tile lengths (distances stay below the affected-mark bit).
 pub const MAX_HORIZON: usize = (AFFECTED as usize - 1 - DIAGONAL as usize) / UNIT as usize;
 
 /// Chamfer length of one tile step along an axis; an in-plane diagonal step

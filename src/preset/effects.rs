@@ -59,7 +59,7 @@ pub enum Effect {
 
 impl Effect {
     /// Every effect, in the order `biofilm check` lists them.
-    pub const ALL: [Effect; 10] = [
+    pub const ALL: [Effect; 11] = [
         Effect::Twist,
         Effect::Walls,
         Effect::SelfContact,

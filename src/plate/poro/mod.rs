@@ -10,7 +10,7 @@
 //! lubrication, so that the biofilm/air surface `h` obeys a thin-film
 //! equation; the swelling strain `−β (φ − φ₀) I` added to the film's
 //! residual strain `ε⁰`, and its modulus softening as `E ((1−φ)/(1−φ₀))^m`.
-//! The through-thickness problem is solved by [`column`] (Terzaghi's
+//! The through-thickness problem is solved by [`column`](mod@column) (Terzaghi's
 //! consolidation, swelling through the agar), the depth-averaged in-plane
 //! problem on the plate's grid by [`film`]; [`stage`] plugs the latter into
 //! the plate step.

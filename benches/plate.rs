@@ -62,15 +62,8 @@ fn poro(c: &mut Criterion) {
             layout: FilmLayout::Disc { radius: r, edge: 3.0 },
             ..PlateParams::default()
         };
-        let po = PoroParams {
-            phi0: 0.9,
-            osmotic_pressure: 1.2,
-            permeability: 0.05,
-            film_viscosity: 10.0,
-            agar_conductance: 4.5e-3,
-            substeps: 2,
-            ..PoroParams::default()
-        };
+        // The `swelling_disc` water parameters (one transport step per plate step).
+        let po = PoroParams::default();
         for on in [false, true] {
             let mut s = PlatePipeline::new(&p, ResidualStrainSpec::None, 1).expect("benchmark plate");
             if on {

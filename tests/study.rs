@@ -52,6 +52,11 @@ fn plate_time_step_is_first_order() {
 }
 
 #[test]
+fn poro_column_is_second_order_and_intake_first_order() {
+    check(&quick(Which::Poro), 0.15);
+}
+
+#[test]
 fn flow_grid_is_second_order() {
     check(&quick(Which::Flow), 0.15);
 }

@@ -396,4 +396,56 @@ mod tests {
         }
         assert!(widened, "the colony's strain never outgrew the first ranges");
     }
+
+    /// "Free when off": the bundled film presets build the stage lists they
+    /// had before the effect existed, with no poroelastic stage; and the
+    /// effect with nothing to do (no osmotic pressure, no intake, no
+    /// swelling, no softening) leaves the film's deflection bit for bit as
+    /// without it, so its stage hands the film exactly what it was given.
+    #[test]
+    fn without_the_poroelastic_effect_the_film_scenes_are_unchanged() {
+        let film = ["column_pass", "bending_remainder", "row_pass", "finite_check"];
+        let cells = [
+            "cells/geometry",
+            "cells/nutrient",
+            "cells/waste",
+            "cells/reabsorption",
+            "cells/death",
+            "cells/division",
+            "cells/growth_tensor",
+            "cells/denoise",
+            "couple",
+        ];
+        let coupled: Vec<String> =
+            cells.iter().map(|s| s.to_string()).chain(film.iter().map(|s| format!("plate/{s}"))).collect();
+        for (preset, want) in [
+            ("wrinkles_uniform", film.iter().map(|s| s.to_string()).collect::<Vec<_>>()),
+            ("wrinkles_corona", film.iter().map(|s| s.to_string()).collect()),
+            ("wrinkles_growth", coupled),
+        ] {
+            let m = model(preset, &[]);
+            assert_eq!(m.stages(), want, "{preset}");
+            assert!(m.plate.poro().is_none(), "{preset}");
+        }
+        let inert = [
+            "effects=[\"poroelastic\"]",
+            "poro.osmotic_pressure=0.0",
+            "poro.agar_conductance=0.0",
+            "poro.swelling_coefficient=0.0",
+            "poro.modulus_exponent=0.0",
+        ];
+        let mut off = model("wrinkles_corona", &[]);
+        let mut on = model("wrinkles_corona", &inert);
+        assert!(on.stages().iter().any(|s| s == "poro_transport") && on.plate.poro().is_some());
+        for _ in 0..100 {
+            off.step().unwrap();
+            on.step().unwrap();
+        }
+        off.plate.sync_fields();
+        on.plate.sync_fields();
+        let (a, b) = (&off.plate.state().xi.data, &on.plate.state().xi.data);
+        assert!(a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()), "the deflections differ");
+        assert!(on.plate.poro().unwrap().substeps_taken == 100);
+        assert!(off.plate.rms_deflection() > 0.0);
+    }
 }

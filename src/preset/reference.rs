@@ -103,7 +103,12 @@ impl Renderer {
         if let Some(values) = self.enum_values(s) {
             return values.iter().map(|(v, _)| format!("`{v}`")).collect::<Vec<_>>().join(" \\| ");
         }
-        match s.get("type").and_then(Value::as_str) {
+        // An `Option<T>` of a plain type is `"type": [T, "null"]`.
+        let ty = match s.get("type") {
+            Some(Value::Array(a)) => a.iter().filter_map(Value::as_str).find(|t| *t != "null"),
+            v => v.and_then(Value::as_str),
+        };
+        match ty {
             Some("number") => "float".into(),
             Some("integer") => "integer".into(),
             Some("boolean") => "bool".into(),

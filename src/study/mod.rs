@@ -24,6 +24,7 @@ pub mod helix;
 pub mod localized;
 pub mod output;
 pub mod plate;
+pub mod poro;
 pub mod rod;
 pub mod timing;
 pub mod tv;
@@ -48,6 +49,8 @@ pub enum Which {
     Flow,
     /// Plate: time step against the linear growth rate.
     Plate,
+    /// Poroelastic film: column resolution (Terzaghi), intake time step (free swelling).
+    Poro,
     /// Cells: diffusion tolerance, ensemble size.
     Cells,
     /// TV denoising: stopping tolerance.
@@ -61,7 +64,7 @@ impl Which {
     pub fn expand(self) -> Vec<Which> {
         use Which::*;
         match self {
-            All => vec![Rod, Helix, Localized, Corner, Flow, Plate, Cells, Tv],
+            All => vec![Rod, Helix, Localized, Corner, Flow, Plate, Poro, Cells, Tv],
             w => vec![w],
         }
     }
@@ -75,6 +78,7 @@ impl Which {
             Which::Corner => "corner",
             Which::Flow => "flow",
             Which::Plate => "plate",
+            Which::Poro => "poro",
             Which::Cells => "cells",
             Which::Tv => "tv",
             Which::All => "all",
@@ -338,6 +342,7 @@ pub fn run(which: Which, opts: &StudyOptions) -> Result<Vec<StudyReport>, StudyE
                 Which::Corner => corner::study(opts),
                 Which::Flow => flow::study(opts),
                 Which::Plate => plate::study(opts),
+                Which::Poro => poro::study(opts),
                 Which::Cells => cells::study(opts),
                 Which::Tv => tv::study(opts),
                 Which::All => unreachable!("expanded above"),

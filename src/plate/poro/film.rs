@@ -21,9 +21,11 @@
 //! `J = L_a (ψ_a − ψ)/(1 + dt L_a M_s/h)` (`∂ψ/∂w = M_s/h`), which is
 //! unconditionally stable and exact for a linear `ψ`. Each face flux is
 //! computed once and enters its two cells with opposite signs, so every
-//! content is conserved to round-off. The faces are computed row by row
-//! inside the update (east faces of the row, north faces of the row and of
-//! the row below), so they never make a full grid. Explicit limit: the liquid-fraction
+//! content is conserved to round-off. A step is one pass over the rows:
+//! the potentials of the row ahead (from the old state), the east and
+//! north faces of the row, its update, and an optional per-row hook (the
+//! stage's hand-over to the FvK film), so that nothing but the contents
+//! and the intake is a full grid. Explicit limit: the liquid-fraction
 //! modes diffuse with `c = k M_s/μ` (the creep moves mixture at fixed
 //! composition and adds no diffusion of its own), so forward Euler is
 //! stable for `4 dt c/dx² ≤ 1`, checked every step; validation also keeps
@@ -47,9 +49,9 @@ pub struct BadCell {
     pub value: f64,
 }
 
-/// Per-cell quantities of the current state that the fluxes read.
+/// Per-cell quantities of one grid row of the old state that the fluxes read.
 #[derive(Clone, Debug, Default)]
-struct Cells {
+struct RowCells {
     /// Pore pressure `p`.
     p: Vec<f64>,
     /// Water potential `ψ`.
@@ -62,6 +64,15 @@ struct Cells {
     phi: Vec<f64>,
     /// Matrix fraction `b/h`.
     cb: Vec<f64>,
+    /// Consolidation coefficient `c = k M_s/μ` (for the explicit limit).
+    c: Vec<f64>,
+}
+
+impl RowCells {
+    fn new(n: usize) -> Self {
+        let z = vec![0.0; n];
+        Self { p: z.clone(), psi: z.clone(), mob_f: z.clone(), mob_q: z.clone(), phi: z.clone(), cb: z.clone(), c: z }
+    }
 }
 
 /// Fluxes (solid, liquid, matrix) through one grid row of faces.
@@ -76,6 +87,17 @@ impl FaceRow {
     fn new(n: usize) -> Self {
         Self { s: vec![0.0; n], w: vec![0.0; n], b: vec![0.0; n] }
     }
+}
+
+/// Row buffers of a step: the old state's potentials of the last row, the
+/// first row and two rotating rows, and the faces.
+#[derive(Clone, Debug)]
+struct Work {
+    /// Rows `n − 1`, `0`, then the rotating two.
+    rows: [RowCells; 4],
+    east: FaceRow,
+    south: FaceRow,
+    north: FaceRow,
 }
 
 /// The film's contents and the transport step.
@@ -103,23 +125,19 @@ pub struct PoroFilm {
     pub explicit_number: f64,
     /// Whether the mixture flux `F` runs (off for a film that does not creep).
     pub creep: bool,
-    cells: Cells,
-    /// East faces of the row being updated.
-    east: FaceRow,
-    /// North faces of the row below it (its south faces).
-    south: FaceRow,
-    /// North faces of the row being updated.
-    north: FaceRow,
-    /// North faces of the last row, kept for the first row's south faces.
-    wrap: FaceRow,
+    work: Work,
 }
 
 impl PoroFilm {
     /// A film of the given contents (each `n²`, row-major).
     pub fn new(n: usize, dx: f64, law: Law, s: Vec<f64>, w: Vec<f64>, b: Vec<f64>) -> Self {
-        let z = vec![0.0; n * n];
-        let cells =
-            Cells { p: z.clone(), psi: z.clone(), mob_f: z.clone(), mob_q: z.clone(), phi: z.clone(), cb: z.clone() };
+        let r = RowCells::new(n);
+        let work = Work {
+            rows: [r.clone(), r.clone(), r.clone(), r],
+            east: FaceRow::new(n),
+            south: FaceRow::new(n),
+            north: FaceRow::new(n),
+        };
         Self {
             n,
             dx,
@@ -127,16 +145,12 @@ impl PoroFilm {
             s,
             w,
             b,
-            intake: z,
+            intake: vec![0.0; n * n],
             intake_volume: 0.0,
             grown_volume: 0.0,
             explicit_number: 0.0,
             creep: true,
-            cells,
-            east: FaceRow::new(n),
-            south: FaceRow::new(n),
-            north: FaceRow::new(n),
-            wrap: FaceRow::new(n),
+            work,
         }
     }
 
@@ -162,54 +176,54 @@ impl PoroFilm {
         (self.s.iter().sum::<f64>() * a, self.w.iter().sum::<f64>() * a, self.b.iter().sum::<f64>() * a)
     }
 
-    /// Liquid flux `φF + Q` of the last step at the cell centres (mean of
-    /// the two faces in each direction), volume per length per time.
+    /// Liquid flux `φF + Q` of the current state at the cell centres (mean
+    /// of the two faces in each direction), volume per length per time.
+    /// Allocates: for frames, not steps.
     pub fn liquid_flux(&self) -> (Field2, Field2) {
         let n = self.n;
-        let c = &self.cells;
+        let rows: Vec<RowCells> = (0..n)
+            .map(|j| {
+                let mut r = RowCells::new(n);
+                let mut jn = vec![0.0; n];
+                self.row_potentials(j, 0.0, &mut r, &mut jn);
+                r
+            })
+            .collect();
         let inv = 0.5 / self.dx;
-        let at = |i: usize, j: usize| (j % n) * n + i % n;
         let fx = Field2::from_fn(n, n, self.dx, |i, j| {
-            let k = at(i, j);
-            (face_flux(c, k, at(i + 1, j))[1] + face_flux(c, at(i + n - 1, j), k)[1]) * inv
+            let r = &rows[j];
+            (face_flux(r, i, r, (i + 1) % n)[1] + face_flux(r, (i + n - 1) % n, r, i)[1]) * inv
         });
         let fy = Field2::from_fn(n, n, self.dx, |i, j| {
-            let k = at(i, j);
-            (face_flux(c, k, at(i, j + 1))[1] + face_flux(c, at(i, j + n - 1), k)[1]) * inv
+            let (up, down) = (&rows[(j + 1) % n], &rows[(j + n - 1) % n]);
+            (face_flux(&rows[j], i, up, i)[1] + face_flux(down, i, &rows[j], i)[1]) * inv
         });
         (fx, fy)
     }
 
-    /// One step of `dt`: potentials and intake, then face fluxes and the
-    /// update row by row. A cell that leaves `s > 0`, `w ≥ 0` (φ ∈ [0, 1)),
-    /// `b ≥ 0` or a finite state, or a step beyond the explicit limit, is
-    /// reported (the state is then the bad one, for inspection).
+    /// One step of `dt`.
     pub fn step(&mut self, dt: f64) -> Result<(), BadCell> {
-        let c_max = self.potentials(dt);
-        self.explicit_number = 4.0 * dt * c_max / (self.dx * self.dx);
-        let bad = self.update(dt);
-        if !bad && self.explicit_number <= 1.0 {
-            return Ok(());
-        }
-        Err(self.locate(dt))
+        self.step_with(dt, |_, _, _| {})
     }
 
-    /// Stage 1: per-cell potentials, mobilities and the linearised-implicit
-    /// intake; returns the largest consolidation coefficient
-    /// `c = k(φ) M_s/μ`.
-    pub(super) fn potentials(&mut self, dt: f64) -> f64 {
+    /// One step of `dt`, calling `hook(j, s_row, w_row)` with each grid
+    /// row's new contents as soon as it is updated. A cell that leaves
+    /// `s > 0`, `w ≥ 0` (φ ∈ [0, 1)), `b ≥ 0` or a finite state, or a row
+    /// beyond the explicit limit `4 dt c/dx² ≤ 1`, is reported (the state is
+    /// then partly advanced, for inspection).
+    pub fn step_with(&mut self, dt: f64, hook: impl FnMut(usize, &[f64], &[f64])) -> Result<(), BadCell> {
         let law = self.law;
         let inv_phi0 = 1.0 / law.phi0;
         let (a, a_int) = (law.a, as_int(law.a));
-        // The laws' branches hoisted out of the loop: one loop per
+        // The laws' branches hoisted out of the loops: one instance per
         // permeability law and osmotic exponent class.
         match (law.perm, a_int) {
-            (PermeabilityLaw::Linear, Some(2)) => self.potentials_with(dt, |phi| law.k_mu * phi * inv_phi0, |x| x * x),
+            (PermeabilityLaw::Linear, Some(2)) => self.step_impl(dt, |phi| law.k_mu * phi * inv_phi0, |x| x * x, hook),
             (PermeabilityLaw::Linear, _) => {
-                self.potentials_with(dt, |phi| law.k_mu * phi * inv_phi0, |x| pow_of(x, a, a_int))
+                self.step_impl(dt, |phi| law.k_mu * phi * inv_phi0, |x| pow_of(x, a, a_int), hook)
             }
-            (PermeabilityLaw::Constant, _) => self.potentials_with(dt, |_| law.k_mu, |x| pow_of(x, a, a_int)),
-            (PermeabilityLaw::KozenyCarman, _) => self.potentials_with(
+            (PermeabilityLaw::Constant, _) => self.step_impl(dt, |_| law.k_mu, |x| pow_of(x, a, a_int), hook),
+            (PermeabilityLaw::KozenyCarman, _) => self.step_impl(
                 dt,
                 |phi| {
                     let r = phi * inv_phi0;
@@ -217,181 +231,279 @@ impl PoroFilm {
                     law.k_mu * r * r * r * q * q
                 },
                 |x| pow_of(x, a, a_int),
+                hook,
             ),
         }
     }
 
-    /// [`Self::potentials`] with `k(φ)/μ = kfun(φ)` and `(c/c₀)^a = pfun(c/c₀)`.
-    #[inline(always)]
-    fn potentials_with(&mut self, dt: f64, kfun: impl Fn(f64) -> f64, pfun: impl Fn(f64) -> f64) -> f64 {
+    /// The potentials of row `j` of the current contents (for frames).
+    fn row_potentials(&self, j: usize, dt: f64, out: &mut RowCells, jn: &mut [f64]) -> (f64, usize) {
         let law = self.law;
-        let inv_c0 = 1.0 / (1.0 - law.phi0);
-        let m_c0 = law.m_oed * (1.0 - law.phi0);
-        let c = &mut self.cells;
-        let n2 = self.s.len();
-        let (s, w, b) = (&self.s[..n2], &self.w[..n2], &self.b[..n2]);
-        let (p, psi, mf, mq) = (&mut c.p[..n2], &mut c.psi[..n2], &mut c.mob_f[..n2], &mut c.mob_q[..n2]);
-        let (phi, cb, jn) = (&mut c.phi[..n2], &mut c.cb[..n2], &mut self.intake[..n2]);
+        let inv_phi0 = 1.0 / law.phi0;
+        let a_int = as_int(law.a);
+        let k = |phi: f64| law.conductivity(phi);
         let lub = if self.creep { law.lub } else { 0.0 };
-        let (la, psi_a, aa) = (law.l_agar, law.psi_agar, law.a);
-        let mut c_max = [0.0f64; 4];
-        for k in 0..n2 {
-            let h = s[k] + w[k];
-            let (inv_h, inv_s) = (1.0 / h, 1.0 / s[k]);
-            let f = w[k] * inv_h;
-            // p = M (φ − φ₀)/(1 − φ) = M (w − φ₀ h)/s; M_s = M (1−φ₀) h/s + aΠ.
-            let pk = law.m_oed * (w[k] - law.phi0 * h) * inv_s;
-            let conc = b[k] * inv_h;
-            let pi = law.pi0 * pfun(conc * inv_c0);
-            let ps = pk - pi;
-            let ms = m_c0 * h * inv_s + aa * pi;
-            let kc = kfun(f);
-            p[k] = pk;
-            psi[k] = ps;
-            mf[k] = lub * h * h * h;
-            mq[k] = h * kc;
-            phi[k] = f;
-            cb[k] = conc;
-            jn[k] = la * (psi_a - ps) / (1.0 + dt * la * ms * inv_h);
-            let lane = &mut c_max[k & 3];
-            *lane = lane.max(kc * ms);
-        }
-        c_max.iter().fold(0.0f64, |m, v| m.max(*v))
+        let _ = inv_phi0;
+        potentials_row(&law, lub, self.n, j, dt, (&self.s, &self.w, &self.b), out, jn, k, |x| pow_of(x, law.a, a_int))
     }
 
-    /// Stage 2, row by row: the fluxes through the row's east and north
-    /// faces (outwards), then the contents from their divergence and the
-    /// intake; true if a cell left the admissible states.
-    pub(super) fn update(&mut self, dt: f64) -> bool {
-        let n = self.n;
+    #[inline(always)]
+    fn step_impl(
+        &mut self,
+        dt: f64,
+        kfun: impl Fn(f64) -> f64 + Copy,
+        pfun: impl Fn(f64) -> f64 + Copy,
+        mut hook: impl FnMut(usize, &[f64], &[f64]),
+    ) -> Result<(), BadCell> {
+        let (n, law) = (self.n, self.law);
+        let lub = if self.creep { law.lub } else { 0.0 };
         let r = dt / (self.dx * self.dx);
+        let limit = 0.25 * self.dx * self.dx / dt;
+        let mut c_max = 0.0f64;
         let mut bad = false;
         let mut intake = [0.0f64; 4];
-        // The last row's north faces are the first row's south faces.
-        north_faces(&self.cells, n, n - 1, &mut self.wrap);
-        self.south.s.copy_from_slice(&self.wrap.s);
-        self.south.w.copy_from_slice(&self.wrap.w);
-        self.south.b.copy_from_slice(&self.wrap.b);
-        for j in 0..n {
-            let row = j * n..(j + 1) * n;
-            east_faces(&self.cells, n, j, &mut self.east);
-            if j + 1 < n {
-                north_faces(&self.cells, n, j, &mut self.north);
+        // Row buffers: 0 = row n − 1, 1 = row 0, then 2 and 3 in turn.
+        let slot = |j: usize| {
+            if j == n - 1 {
+                0
+            } else if j == 0 {
+                1
             } else {
-                // Row n − 1's north faces were the prologue's.
-                std::mem::swap(&mut self.north, &mut self.wrap);
+                2 + (j & 1)
             }
-            let (e, so, no) = (&self.east, &self.south, &self.north);
-            let (s, w, b) = (&mut self.s[row.clone()], &mut self.w[row.clone()], &mut self.b[row.clone()]);
-            let jn = &self.intake[row];
-            // Cell i's west face is cell i−1's east face (periodic at i = 0).
-            let mut cell = |i: usize, west: usize| {
-                let ds = e.s[i] - e.s[west] + no.s[i] - so.s[i];
-                let dw = e.w[i] - e.w[west] + no.w[i] - so.w[i];
-                let db = e.b[i] - e.b[west] + no.b[i] - so.b[i];
-                let s1 = s[i] - r * ds;
-                let w1 = w[i] - r * dw + dt * jn[i];
-                let b1 = b[i] - r * db;
-                s[i] = s1;
-                w[i] = w1;
-                b[i] = b1;
-                !(s1 > 0.0 && w1 >= 0.0 && b1 >= 0.0 && (s1 + w1 + b1).is_finite())
+        };
+        let w = &mut self.work;
+        let mut pot = |j: usize, rows: &mut [RowCells; 4], s: &[f64], ww: &[f64], b: &[f64], jn: &mut [f64]| {
+            let out = &mut rows[slot(j)];
+            let row_jn = &mut jn[j * n..(j + 1) * n];
+            let (c, i) = potentials_row(&law, lub, n, j, dt, (s, ww, b), out, row_jn, kfun, pfun);
+            c_max = c_max.max(c);
+            (c, i)
+        };
+        // A non-finite row is reported by its first bad cell, a stiff one
+        // by its largest c.
+        let check =
+            |c: f64, i: usize, j: usize, s: &[f64], ww: &[f64], b: &[f64]| -> Result<(), BadCell> {
+                if c.is_nan() {
+                    let row = j * n..(j + 1) * n;
+                    return Err(first_bad(n, row.start, &s[row.clone()], &ww[row.clone()], &b[row])
+                        .unwrap_or(BadCell { quantity: "explicit number 4 dt c/dx²", i, j, value: c }));
+                }
+                if c > limit {
+                    return Err(BadCell { quantity: "explicit number 4 dt c/dx²", i, j, value: c / limit });
+                }
+                Ok(())
             };
-            bad |= cell(0, n - 1);
-            for i in 1..n {
-                bad |= cell(i, i - 1);
+        // The old state of the last and the first row (the periodic faces).
+        let (c, i) = pot(n - 1, &mut w.rows, &self.s, &self.w, &self.b, &mut self.intake);
+        check(c, i, n - 1, &self.s, &self.w, &self.b)?;
+        let (c, i) = pot(0, &mut w.rows, &self.s, &self.w, &self.b, &mut self.intake);
+        check(c, i, 0, &self.s, &self.w, &self.b)?;
+        face_run(&w.rows[0], &w.rows[1], 0, n, &mut w.south);
+        for j in 0..n {
+            if j + 1 < n - 1 {
+                let (c, i) = pot(j + 1, &mut w.rows, &self.s, &self.w, &self.b, &mut self.intake);
+                check(c, i, j + 1, &self.s, &self.w, &self.b)?;
             }
+            let (cur, next) = (&w.rows[slot(j)], &w.rows[slot((j + 1) % n)]);
+            face_run(cur, cur, 1, n - 1, &mut w.east);
+            let [fs, fw, fb] = face_flux(cur, n - 1, cur, 0);
+            (w.east.s[n - 1], w.east.w[n - 1], w.east.b[n - 1]) = (fs, fw, fb);
+            face_run(cur, next, 0, n, &mut w.north);
+            let row = j * n..(j + 1) * n;
+            let (e, so, no) = (&w.east, &w.south, &w.north);
+            let (s, ww, b) = (&mut self.s[row.clone()], &mut self.w[row.clone()], &mut self.b[row.clone()]);
+            let jn = &self.intake[row];
+            bad |= update_row(r, dt, e, so, no, s, ww, b, jn);
             for (i, v) in jn.iter().enumerate() {
                 intake[i & 3] += v;
             }
-            std::mem::swap(&mut self.south, &mut self.north);
+            hook(j, s, ww);
+            std::mem::swap(&mut w.south, &mut w.north);
         }
         self.intake_volume += dt * intake.iter().sum::<f64>() * self.dx * self.dx;
-        bad
+        self.explicit_number = c_max / limit;
+        if bad {
+            return Err(self.locate());
+        }
+        Ok(())
     }
 
-    /// The first cell that is not admissible, or the cell of the largest
-    /// consolidation coefficient if the step exceeded the explicit limit.
-    fn locate(&self, dt: f64) -> BadCell {
-        let n = self.n;
-        for k in 0..self.s.len() {
-            let (i, j) = (k % n, k / n);
-            let (s, w, b) = (self.s[k], self.w[k], self.b[k]);
-            if !(s + w).is_finite() || !b.is_finite() {
-                return BadCell { quantity: "thickness", i, j, value: s + w };
-            }
-            if !(s > 0.0) || !(w >= 0.0) {
-                return BadCell { quantity: "liquid fraction", i, j, value: w / (s + w) };
-            }
-            if !(b >= 0.0) {
-                return BadCell { quantity: "matrix content", i, j, value: b };
-            }
-        }
-        let c = &self.cells;
-        let (mut worst, mut at) = (0.0, 0);
-        for k in 0..self.s.len() {
-            let phi = c.phi[k];
-            let d = self.law.conductivity(phi) * self.law.swelling_modulus(phi, c.cb[k] / (1.0 - phi));
-            if d > worst {
-                (worst, at) = (d, k);
-            }
-        }
-        BadCell {
-            quantity: "explicit number 4 dt c/dx²",
-            i: at % n,
-            j: at / n,
-            value: 4.0 * dt * worst / (self.dx * self.dx),
-        }
+    /// The first cell that is not admissible.
+    fn locate(&self) -> BadCell {
+        first_bad(self.n, 0, &self.s, &self.w, &self.b).unwrap_or(BadCell {
+            quantity: "state",
+            i: 0,
+            j: 0,
+            value: f64::NAN,
+        })
     }
 }
 
-/// The flux `[solid, liquid, matrix]` from cell `k` to cell `m` (times
-/// `dx`): `F = m_F,up (p_k − p_m)` carrying the upwind composition, plus
-/// Darcy's `Q = m_Q,up (ψ_k − ψ_m)` for the liquid.
+/// The first cell of the contents `s`, `w`, `b` (starting at grid index
+/// `k0`) with a non-finite thickness, `s ≤ 0` or `w < 0`, or `b < 0`.
+fn first_bad(n: usize, k0: usize, s: &[f64], w: &[f64], b: &[f64]) -> Option<BadCell> {
+    (0..s.len()).find_map(|k| {
+        let (i, j) = ((k0 + k) % n, (k0 + k) / n);
+        let (s, w, b) = (s[k], w[k], b[k]);
+        if !(s + w).is_finite() || !b.is_finite() {
+            Some(BadCell { quantity: "thickness", i, j, value: s + w })
+        } else if !(s > 0.0) || !(w >= 0.0) {
+            Some(BadCell { quantity: "liquid fraction", i, j, value: w / (s + w) })
+        } else if !(b >= 0.0) {
+            Some(BadCell { quantity: "matrix content", i, j, value: b })
+        } else {
+            None
+        }
+    })
+}
+
+/// Potentials, mobilities and the linearised-implicit intake of row `j`
+/// of the contents `(s, w, b)` into `out` and `jn` (the row's intake);
+/// `kfun(φ) = k(φ)/μ`, `pfun(c/c₀) = (c/c₀)^a`. Returns the row's largest
+/// consolidation coefficient `c = k M_s/μ` and its column.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn face_flux(c: &Cells, k: usize, m: usize) -> [f64; 3] {
-    let dp = c.p[k] - c.p[m];
+fn potentials_row(
+    law: &Law,
+    lub: f64,
+    n: usize,
+    j: usize,
+    dt: f64,
+    (s, w, b): (&[f64], &[f64], &[f64]),
+    out: &mut RowCells,
+    jn: &mut [f64],
+    kfun: impl Fn(f64) -> f64,
+    pfun: impl Fn(f64) -> f64,
+) -> (f64, usize) {
+    let row = j * n..(j + 1) * n;
+    let (s, w, b) = (&s[row.clone()][..n], &w[row.clone()][..n], &b[row][..n]);
+    let (p, psi, mf, mq) = (&mut out.p[..n], &mut out.psi[..n], &mut out.mob_f[..n], &mut out.mob_q[..n]);
+    let (phi, cb, cc, jn) = (&mut out.phi[..n], &mut out.cb[..n], &mut out.c[..n], &mut jn[..n]);
+    let inv_c0 = 1.0 / (1.0 - law.phi0);
+    let m_c0 = law.m_oed * (1.0 - law.phi0);
+    let (la, psi_a, aa) = (law.l_agar, law.psi_agar, law.a);
+    // No reduction inside the loop, so that it vectorises.
+    for k in 0..n {
+        let h = s[k] + w[k];
+        let (inv_h, inv_s) = (1.0 / h, 1.0 / s[k]);
+        let f = w[k] * inv_h;
+        // p = M (φ − φ₀)/(1 − φ) = M (w − φ₀ h)/s; M_s = M (1−φ₀) h/s + aΠ.
+        let pk = law.m_oed * (w[k] - law.phi0 * h) * inv_s;
+        let conc = b[k] * inv_h;
+        let pi = law.pi0 * pfun(conc * inv_c0);
+        let ps = pk - pi;
+        let ms = m_c0 * h * inv_s + aa * pi;
+        let kc = kfun(f);
+        p[k] = pk;
+        psi[k] = ps;
+        mf[k] = lub * h * h * h;
+        mq[k] = h * kc;
+        phi[k] = f;
+        cb[k] = conc;
+        cc[k] = kc * ms;
+        jn[k] = la * (psi_a - ps) / (1.0 + dt * la * ms * inv_h);
+    }
+    // The largest c, NaN first (a NaN anywhere fails the explicit check).
+    let (mut m, mut at) = (0.0f64, 0);
+    for (k, &c) in cc.iter().enumerate() {
+        if c > m || c.is_nan() {
+            (m, at) = (c, k);
+            if c.is_nan() {
+                break;
+            }
+        }
+    }
+    (m, at)
+}
+
+/// The contents of one grid row from its faces' fluxes (east `e`, south
+/// `so`, north `no`; cell i's west face is cell i−1's east face, periodic at
+/// i = 0) and its intake `jn`; true if a cell left the admissible states.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn update_row(
+    r: f64,
+    dt: f64,
+    e: &FaceRow,
+    so: &FaceRow,
+    no: &FaceRow,
+    s: &mut [f64],
+    w: &mut [f64],
+    b: &mut [f64],
+    jn: &[f64],
+) -> bool {
+    let n = s.len();
+    let one = |k: usize, west: usize, s: &mut [f64], w: &mut [f64], b: &mut [f64]| {
+        let ds = e.s[k] - e.s[west] + no.s[k] - so.s[k];
+        let dw = e.w[k] - e.w[west] + no.w[k] - so.w[k];
+        let db = e.b[k] - e.b[west] + no.b[k] - so.b[k];
+        s[k] -= r * ds;
+        w[k] += dt * jn[k] - r * dw;
+        b[k] -= r * db;
+        !(s[k] > 0.0 && w[k] >= 0.0 && b[k] >= 0.0 && (s[k] + w[k] + b[k]).is_finite())
+    };
+    let mut bad = one(0, n - 1, s, w, b);
+    // Cells 1..n: slices offset by one, so that the loop vectorises.
+    let (es, ew, eb) = (&e.s[..n], &e.w[..n], &e.b[..n]);
+    let (ns, nw, nb) = (&no.s[..n], &no.w[..n], &no.b[..n]);
+    let (ss, sw, sb) = (&so.s[..n], &so.w[..n], &so.b[..n]);
+    let (s, w, b, jn) = (&mut s[..n], &mut w[..n], &mut b[..n], &jn[..n]);
+    for k in 1..n {
+        let s1 = s[k] - r * (es[k] - es[k - 1] + ns[k] - ss[k]);
+        let w1 = w[k] + dt * jn[k] - r * (ew[k] - ew[k - 1] + nw[k] - sw[k]);
+        let b1 = b[k] - r * (eb[k] - eb[k - 1] + nb[k] - sb[k]);
+        s[k] = s1;
+        w[k] = w1;
+        b[k] = b1;
+        bad |= !(s1 > 0.0 && w1 >= 0.0 && b1 >= 0.0 && (s1 + w1 + b1).is_finite());
+    }
+    bad
+}
+
+/// The flux `[solid, liquid, matrix]` from cell `k` of row `a` to cell `m`
+/// of row `b` (times `dx`): `F = m_F,up (p_k − p_m)` carrying the upwind
+/// composition, plus Darcy's `Q = m_Q,up (ψ_k − ψ_m)` for the liquid.
+#[inline(always)]
+fn face_flux(a: &RowCells, k: usize, b: &RowCells, m: usize) -> [f64; 3] {
+    let dp = a.p[k] - b.p[m];
     let up = dp > 0.0;
-    let f = if up { c.mob_f[k] } else { c.mob_f[m] } * dp;
-    let dpsi = c.psi[k] - c.psi[m];
-    let q = if dpsi > 0.0 { c.mob_q[k] } else { c.mob_q[m] } * dpsi;
-    let (phi, cb) = if up { (c.phi[k], c.cb[k]) } else { (c.phi[m], c.cb[m]) };
+    let f = if up { a.mob_f[k] } else { b.mob_f[m] } * dp;
+    let dpsi = a.psi[k] - b.psi[m];
+    let q = if dpsi > 0.0 { a.mob_q[k] } else { b.mob_q[m] } * dpsi;
+    let (phi, cb) = if up { (a.phi[k], a.cb[k]) } else { (b.phi[m], b.cb[m]) };
     [f * (1.0 - phi), f * phi + q, f * cb]
 }
 
-/// [`face_flux`] from the cells at `a..a+len` to those at `b..b+len`,
-/// written to `out[..len]`; slices of one length, so the loop vectorises.
-fn face_run(c: &Cells, a: usize, b: usize, len: usize, out: &mut FaceRow, at: usize) {
-    let (pa, pb) = (&c.p[a..a + len], &c.p[b..b + len]);
-    let (sa, sb) = (&c.psi[a..a + len], &c.psi[b..b + len]);
-    let (fa, fb) = (&c.mob_f[a..a + len], &c.mob_f[b..b + len]);
-    let (qa, qb) = (&c.mob_q[a..a + len], &c.mob_q[b..b + len]);
-    let (xa, xb) = (&c.phi[a..a + len], &c.phi[b..b + len]);
-    let (ma, mb) = (&c.cb[a..a + len], &c.cb[b..b + len]);
-    let (os, ow, ob) = (&mut out.s[at..at + len], &mut out.w[at..at + len], &mut out.b[at..at + len]);
+/// [`face_flux`] from cells `0..len` of row `a` to cells `off..off+len` of
+/// row `b`, written to `out[..len]`; slices of one length, so the loop
+/// vectorises.
+fn face_run(a: &RowCells, b: &RowCells, off: usize, len: usize, out: &mut FaceRow) {
+    let (pa, pb) = (&a.p[..len], &b.p[off..off + len]);
+    let (sa, sb) = (&a.psi[..len], &b.psi[off..off + len]);
+    let (fa, fb) = (&a.mob_f[..len], &b.mob_f[off..off + len]);
+    let (qa, qb) = (&a.mob_q[..len], &b.mob_q[off..off + len]);
+    let (xa, xb) = (&a.phi[..len], &b.phi[off..off + len]);
+    let (ma, mb) = (&a.cb[..len], &b.cb[off..off + len]);
+    let (os, ow, ob) = (&mut out.s[..len], &mut out.w[..len], &mut out.b[..len]);
     for t in 0..len {
         let dp = pa[t] - pb[t];
         let up = dp > 0.0;
-        let f = if up { fa[t] } else { fb[t] } * dp;
+        let f = select(up, fa[t], fb[t]) * dp;
         let dpsi = sa[t] - sb[t];
-        let q = if dpsi > 0.0 { qa[t] } else { qb[t] } * dpsi;
-        let phi = if up { xa[t] } else { xb[t] };
-        let cm = if up { ma[t] } else { mb[t] };
+        let q = select(dpsi > 0.0, qa[t], qb[t]) * dpsi;
+        let phi = select(up, xa[t], xb[t]);
+        let cm = select(up, ma[t], mb[t]);
         os[t] = f * (1.0 - phi);
         ow[t] = f * phi + q;
         ob[t] = f * cm;
     }
 }
 
-/// Fluxes through the east faces of row `j` (the last one periodic).
-fn east_faces(c: &Cells, n: usize, j: usize, out: &mut FaceRow) {
-    let k0 = j * n;
-    face_run(c, k0, k0 + 1, n - 1, out, 0);
-    let [s, w, b] = face_flux(c, k0 + n - 1, k0);
-    (out.s[n - 1], out.w[n - 1], out.b[n - 1]) = (s, w, b);
-}
-
-/// Fluxes through the north faces of row `j` (to row `j + 1`, periodic).
-fn north_faces(c: &Cells, n: usize, j: usize, out: &mut FaceRow) {
-    face_run(c, j * n, ((j + 1) % n) * n, n, out, 0);
+/// `if c { a } else { b }` through bit masks, exactly, so that loops of it
+/// vectorise without a blend instruction.
+#[inline(always)]
+fn select(c: bool, a: f64, b: f64) -> f64 {
+    let mask = (c as u64).wrapping_neg();
+    f64::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask))
 }

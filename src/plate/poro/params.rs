@@ -54,10 +54,10 @@ pub enum MatrixProfile {
 #[serde(deny_unknown_fields, default)]
 pub struct PoroParams {
     /// Liquid volume fraction `φ₀` of the as-prepared colony, in (0, 1); the
-    /// network is stress-free at `φ₀`. Default 0.8.
+    /// network is stress-free at `φ₀`. Default 0.9.
     pub phi0: f64,
     /// Osmotic pressure `Π₀` of the as-prepared matrix (stress units, ≥ 0).
-    /// Default 0.2.
+    /// Default 1.2.
     pub osmotic_pressure: f64,
     /// Exponent `a` of `Π = Π₀ (c/c₀)^a` in the matrix concentration `c`
     /// (2: second virial coefficient; 9/4: de Gennes' semi-dilute scaling),
@@ -65,18 +65,18 @@ pub struct PoroParams {
     pub osmotic_exponent: f64,
     /// Where the matrix is. Default `uniform`.
     pub matrix: MatrixProfile,
-    /// Intrinsic permeability `k₀` at `φ₀` (length², ≥ 0). Default 0.04.
+    /// Intrinsic permeability `k₀` at `φ₀` (length², ≥ 0). Default 0.025.
     pub permeability: f64,
     /// How `k` depends on `φ`. Default `linear`.
     pub permeability_law: PermeabilityLaw,
     /// Viscosity `μ` of the interstitial liquid (stress × time, > 0). Default 1.
     pub liquid_viscosity: f64,
     /// Viscosity `η_b` of the biofilm's slow lateral creep (the lubrication
-    /// flux `−h³/(3η_b) ∇p`; stress × time, > 0). Default 4.
+    /// flux `−h³/(3η_b) ∇p`; stress × time, > 0). Default 20.
     pub film_viscosity: f64,
     /// Hydraulic conductance `L_a` of the agar/biofilm interface (intake
     /// `J = L_a (ψ_a − ψ)`; length/(stress × time), ≥ 0; 0 seals the bottom).
-    /// Default 1.1e-3.
+    /// Default 2.5e-3.
     pub agar_conductance: f64,
     /// Water potential `ψ_a` of the agar (stress units; 0 is pure water, an
     /// agar with osmolytes is negative). Default 0.
@@ -101,15 +101,15 @@ pub struct PoroParams {
 impl Default for PoroParams {
     fn default() -> Self {
         Self {
-            phi0: 0.8,
-            osmotic_pressure: 0.2,
+            phi0: 0.9,
+            osmotic_pressure: 1.2,
             osmotic_exponent: 2.0,
             matrix: MatrixProfile::Uniform,
-            permeability: 0.04,
+            permeability: 0.025,
             permeability_law: PermeabilityLaw::Linear,
             liquid_viscosity: 1.0,
-            film_viscosity: 4.0,
-            agar_conductance: 1.1e-3,
+            film_viscosity: 20.0,
+            agar_conductance: 2.5e-3,
             agar_potential: 0.0,
             swelling_coefficient: None,
             modulus_exponent: 2.0,

@@ -92,22 +92,14 @@ impl PoroStage {
 
     /// Writes `ε⁰` (P11) and `E` (P12) of the current water into
     /// `material`; returns the largest modulus.
-    fn swell(&self, material: &mut Material) -> f64 {
-        let law = &self.film.law;
-        let n2 = self.footprint.len();
-        let (s, w, chi) = (&self.film.s[..n2], &self.film.w[..n2], &self.footprint[..n2]);
-        let (bxx, byy) = (&self.base_residual.xx.data[..n2], &self.base_residual.yy.data[..n2]);
-        let ey = &self.base_young.data[..n2];
-        let r = &mut material.residual;
-        let (xx, yy, young) = (&mut r.xx.data[..n2], &mut r.yy.data[..n2], &mut material.young.data[..n2]);
+    pub(super) fn swell(&self, material: &mut Material) -> f64 {
+        let n = self.film.n;
         let mut e_max = 0.0f64;
-        for k in 0..n2 {
-            let phi = w[k] / (s[k] + w[k]);
-            let sw = law.beta * (phi - law.phi0) * chi[k];
-            xx[k] = bxx[k] - sw;
-            yy[k] = byy[k] - sw;
-            let e = ey[k] * (1.0 + chi[k] * (law.modulus_factor(phi) - 1.0));
-            young[k] = e;
+        for j in 0..n {
+            let row = j * n..(j + 1) * n;
+            let (s, w) = (&self.film.s[row.clone()], &self.film.w[row]);
+            let e =
+                swell_row(&self.film.law, n, j, s, w, &self.base_residual, &self.base_young, &self.footprint, material);
             e_max = e_max.max(e);
         }
         e_max
@@ -214,20 +206,33 @@ impl PlatePipeline {
         let Some(stage) = self.poro.as_deref_mut() else { return Ok(()) };
         let m = stage.params.substeps;
         let dt = self.params.dt / m as f64;
-        for _ in 0..m {
-            stage.film.step(dt).map_err(|c| {
+        let PoroStage { film, base_residual, base_young, footprint, substeps_taken, .. } = stage;
+        let material = &mut self.material;
+        let mut e_max = 0.0f64;
+        for k in 0..m {
+            let r = if k + 1 < m {
+                film.step(dt)
+            } else {
+                // The last sub-step hands each row to the FvK film (P11–P12)
+                // as soon as it is updated.
+                let (law, n) = (film.law, film.n);
+                film.step_with(dt, |j, s, w| {
+                    let e = swell_row(&law, n, j, s, w, base_residual, base_young, footprint, material);
+                    e_max = e_max.max(e);
+                })
+            };
+            r.map_err(|c| {
                 PlateError::Poro(PoroError::Diverged {
                     step: self.state.step + 1,
                     quantity: c.quantity,
                     i: c.i,
                     j: c.j,
                     value: c.value,
-                    explicit: stage.film.explicit_number,
+                    explicit: film.explicit_number,
                 })
             })?;
-            stage.substeps_taken += 1;
+            *substeps_taken += 1;
         }
-        let e_max = stage.swell(&mut self.material);
         // The stabilised split needs E_ref ≥ E/2; a drying, stiffening
         // film re-derives it.
         if e_max > 2.0 * self.solver.e_ref() {
@@ -235,4 +240,40 @@ impl PlatePipeline {
         }
         Ok(())
     }
+}
+
+/// P11–P12 on grid row `j` of `n`, from the row's new contents `s`, `w`:
+/// `ε⁰ = ε⁰_base − β (φ − φ₀) χ I`, `E = E_base (1 + χ (E(φ)/E − 1))`.
+/// Returns the row's largest modulus.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn swell_row(
+    law: &Law,
+    n: usize,
+    j: usize,
+    s: &[f64],
+    w: &[f64],
+    base_residual: &ResidualStrain,
+    base_young: &Field2,
+    footprint: &[f64],
+    material: &mut Material,
+) -> f64 {
+    let row = j * n..(j + 1) * n;
+    let (s, w, chi) = (&s[..n], &w[..n], &footprint[row.clone()][..n]);
+    let (bxx, byy) = (&base_residual.xx.data[row.clone()][..n], &base_residual.yy.data[row.clone()][..n]);
+    let ey = &base_young.data[row.clone()][..n];
+    let r = &mut material.residual;
+    let (xx, yy) = (&mut r.xx.data[row.clone()][..n], &mut r.yy.data[row.clone()][..n]);
+    let young = &mut material.young.data[row][..n];
+    let mut e_max = 0.0f64;
+    for k in 0..n {
+        let phi = w[k] / (s[k] + w[k]);
+        let sw = law.beta * (phi - law.phi0) * chi[k];
+        xx[k] = bxx[k] - sw;
+        yy[k] = byy[k] - sw;
+        let e = ey[k] * (1.0 + chi[k] * (law.modulus_factor(phi) - 1.0));
+        young[k] = e;
+        e_max = e_max.max(e);
+    }
+    e_max
 }

@@ -361,3 +361,40 @@ fn bad_parameters_name_their_key() {
     assert!(PoroParams { substeps: need - 1, ..p }.validate_with(&plate, 2.0).is_err());
     let _ = PermeabilityLaw::Constant;
 }
+
+#[test]
+#[ignore]
+fn pass_timing() {
+    let n = 256;
+    let mut s = disc_pipeline(n, &PoroParams::default());
+    s.run(3).unwrap();
+    let mut best = [f64::INFINITY; 3];
+    for _ in 0..100 {
+        let t0 = std::time::Instant::now();
+        s.poro_mut().unwrap().film.step(1.0).unwrap();
+        let t1 = std::time::Instant::now();
+        let mut mat = s.material.clone();
+        let t2 = std::time::Instant::now();
+        s.poro().unwrap().swell(&mut mat);
+        let t3 = std::time::Instant::now();
+        s.step_spectra().unwrap();
+        let t4 = std::time::Instant::now();
+        for (b, d) in best.iter_mut().zip([t1 - t0, t3 - t2, t4 - t3]) {
+            *b = b.min(d.as_secs_f64() * 1e3);
+        }
+    }
+    println!(
+        "film step {:.3} ms, swell {:.3} ms; whole plate step with the effect {:.3} ms",
+        best[0], best[1], best[2]
+    );
+}
+
+#[test]
+#[ignore]
+fn film_loop() {
+    let mut s = disc_pipeline(256, &PoroParams::default());
+    let f = &mut s.poro_mut().unwrap().film;
+    for _ in 0..1500 {
+        f.step(1.0).unwrap();
+    }
+}

@@ -127,15 +127,23 @@ fn bad_flags_and_outputs_exit_with_code_2() {
 /// input error naming the key, from `check` (no solve runs) and from `run`.
 #[test]
 fn inputs_no_solver_can_take_are_input_errors_naming_the_key() {
-    let cases = [
-        ("corner_flow", "channel.inlet_length=4294967297", "channel.inlet_length"),
-        ("corner_flow", "channel.width=1e-8", "channel.width"),
-        ("corner_flow", "flow.solver.cells_across_width=1000", "flow.solver.cells_across_width"),
-        ("cells_disc", "cells.k_w=1e308", "cells.k_w"),
+    // A rod that already overlaps itself: edges two apart on a straight rod
+    // of spacing 0.01 with radius 0.02, once the pair rule lets them touch.
+    let overlap: &[&str] = &[r#"effects=["gravity","self_contact"]"#, "rod.radius=0.02", "self_contact.skip_arc=0.005"];
+    let cases: [(&str, &[&str], &str); 5] = [
+        ("corner_flow", &["channel.inlet_length=4294967297"], "channel.inlet_length"),
+        ("corner_flow", &["channel.width=1e-8"], "channel.width"),
+        ("corner_flow", &["flow.solver.cells_across_width=1000"], "flow.solver.cells_across_width"),
+        ("cells_disc", &["cells.k_w=1e308"], "cells.k_w"),
+        ("sagging_rod", overlap, "rod.initial"),
     ];
-    for (preset, set, key) in cases {
+    for (preset, sets, key) in cases {
+        let set = sets.join(" ");
         for cmd in ["check", "run"] {
-            let mut args = vec![cmd, preset, "--set", set];
+            let mut args = vec![cmd, preset];
+            for s in sets {
+                args.extend(["--set", s]);
+            }
             if cmd == "run" {
                 args.extend(["--headless", "--steps", "1"]);
             }

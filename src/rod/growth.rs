@@ -350,4 +350,41 @@ mod tests {
         let order = (coarse / fine).log2();
         assert!((order - 4.0).abs() < 0.3, "order {order} ({coarse:e} → {fine:e})");
     }
+
+    /// A free, bowed rod growing uniformly with a split at every step: each
+    /// split keeps the total rest length and mass (ρₗ Σ|ēⁱ|) to rounding,
+    /// and the masses stay the Voronoi shares of the rest lengths.
+    #[test]
+    fn splits_conserve_length_and_mass_to_rounding() {
+        use crate::rod::params::{EndKind, EndParams, RodParams};
+        use crate::rod::pipeline::{RodEffects, RodPipeline};
+        use rand::SeedableRng;
+        let p = RodParams {
+            n: 20,
+            length: 1.0,
+            mass_per_length: 2.0,
+            start: EndParams { kind: EndKind::Free, ..Default::default() },
+            end: EndParams { kind: EndKind::Free, ..Default::default() },
+            initial: crate::rod::params::InitialShape { bow: 0.2, ..Default::default() },
+            ..Default::default()
+        };
+        let g = GrowthParams { speed: 1e-6, split_factor: 1.0, ..Default::default() };
+        let mut fx = RodEffects::default();
+        fx.post.push(Box::new(Growth::new(g, p.edge_length())));
+        let mut pipe = RodPipeline::new(p, 1e-4, fx, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1)).unwrap();
+        for _ in 0..15 {
+            let (l0, n0) = (pipe.world.rod.rest_length(), pipe.world.rod.nodes());
+            pipe.step().unwrap();
+            let r = &pipe.world.rod;
+            assert_eq!(r.nodes(), n0 + 1, "one split per step");
+            let grown = 1e-6 * 1e-4;
+            assert!((r.rest_length() - l0 - grown).abs() < 1e-14, "length {} → {}", l0, r.rest_length());
+            assert!((r.total_mass() - 2.0 * r.rest_length()).abs() < 1e-14, "mass {}", r.total_mass());
+            for k in 0..r.nodes() {
+                let left = if k > 0 { r.rest[k - 1] } else { 0.0 };
+                let right = if k + 1 < r.nodes() { r.rest[k] } else { 0.0 };
+                assert!((r.mass[k] - (left + right)).abs() < 1e-15, "node {k}: mass {}", r.mass[k]);
+            }
+        }
+    }
 }

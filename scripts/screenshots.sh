@@ -33,6 +33,8 @@ SHOTS=(
   "wrinkles_growth|wrinkles_growth|4000|1000|"
   "wrinkles_growth_large|wrinkles_growth_large|4400|1100|"
   "corner_flow|corner_flow|11000|1000|"
+  "swelling_disc|swelling_disc|3000|500|"
+  "swelling_corona|swelling_corona|3000|500|"
 )
 
 for shot in "${SHOTS[@]}"; do

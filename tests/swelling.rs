@@ -93,3 +93,40 @@ fn a_matrix_rich_ring_swells_softens_and_wrinkles_radially_around_a_flat_core() 
         assert!(*c >= 10.0, "{c} wrinkles on r = {r}: {counts:?}");
     }
 }
+
+/// The coupled scene (`swelling_colony`: automaton + film + water): the
+/// colony's footprint lays down material that takes up water, and the water
+/// budget closes: the change of liquid + solid volume equals the intake
+/// plus the material laid down, to 1e-10 of the total.
+#[test]
+fn a_growing_colony_takes_up_water_and_its_budget_closes() {
+    let mut m = run("swelling_colony", &[], 0);
+    let s0 = m.summary();
+    for k in 0..400 {
+        m.step().unwrap_or_else(|e| panic!("step {k}: {e}"));
+    }
+    let s1 = m.summary();
+    let total = |s: &serde_json::Map<String, Value>| num(s, "poro_liquid_volume") + num(s, "poro_solid_volume");
+    let grown = num(&s1, "poro_grown_volume") - num(&s0, "poro_grown_volume");
+    let intake = num(&s1, "poro_intake_volume") - num(&s0, "poro_intake_volume");
+    let gap = total(&s1) - total(&s0) - grown - intake;
+    println!("volume {:.3} → {:.3}, intake {intake:.3}, laid down {grown:.3}", total(&s0), total(&s1));
+    assert!(grown > 1.0, "the colony grew: {grown}");
+    assert!(intake > 10.0, "the colony took up water: {intake}");
+    assert!(gap.abs() < 1e-10 * total(&s1), "budget off by {gap:e}");
+    assert!(num(&s1, "colony_radius") > num(&s0, "colony_radius"), "the colony spread");
+}
+
+/// Free when off: `swelling_disc` with its `[poro]` table but the effect
+/// not listed builds the film's stages only and reports no water. (That
+/// the film scenes' numbers are unchanged by the effect's code was checked
+/// once, bit for bit, against the code before it: docs/poroelastic.md.)
+#[test]
+fn without_the_effect_the_poro_table_builds_nothing() {
+    let mut m = run("swelling_disc", &["effects=[]"], 20);
+    let stages = m.stages();
+    assert!(stages.iter().all(|s| !s.contains("poro")), "{stages:?}");
+    let s = m.summary();
+    assert!(s.keys().all(|k| !k.starts_with("poro_")), "{:?}", s.keys().collect::<Vec<_>>());
+    assert!(m.plate.poro().is_none());
+}

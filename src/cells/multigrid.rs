@@ -260,7 +260,7 @@ impl Multigrid {
             let csy = cl.row_len();
             for_rows(&mut cl.sigma, csy, parallel, |jc, row| {
                 row.fill(0.0);
-                for_children_of_row(fl, jc, |pf, q| row[q] += fl.sigma[pf]);
+                for_children_of_row(fl, jc, |pf, q, _| row[q] += fl.sigma[pf]);
             });
         }
     }
@@ -319,11 +319,12 @@ impl Multigrid {
     }
 }
 
-/// Calls `add(fine index, index in the coarse row)` for every fine tile
-/// inside the mask whose parent lies in coarse row `jc`, fine rows in
-/// order and within a row `i`, then `k`, ascending (the order fixes the sums).
+/// Calls `add(fine index, index in the coarse row, [i, j, k])` for every
+/// fine tile inside the mask whose parent lies in coarse row `jc`, fine rows
+/// in order and within a row `i`, then `k`, ascending (the order fixes the
+/// sums).
 #[inline]
-fn for_children_of_row(fl: &Level, jc: usize, mut add: impl FnMut(usize, usize)) {
+fn for_children_of_row(fl: &Level, jc: usize, mut add: impl FnMut(usize, usize, [usize; 3])) {
     let nz = fl.nz;
     for j in (2 * jc)..(2 * jc + 2).min(fl.ny) {
         for i in 0..fl.nx {
@@ -331,7 +332,7 @@ fn for_children_of_row(fl: &Level, jc: usize, mut add: impl FnMut(usize, usize))
             let q = (i / 2) * nz;
             for k in 0..nz {
                 if fl.mask[bf + k] {
-                    add(bf + k, q + k);
+                    add(bf + k, q + k, [i, j, k]);
                 }
             }
         }
@@ -343,21 +344,10 @@ fn for_children_of_row(fl: &Level, jc: usize, mut add: impl FnMut(usize, usize))
 /// unknowns start from zero.
 fn restrict_residual(fl: &Level, cl: &mut Level, parallel: bool) {
     let csy = cl.row_len();
-    let nz = fl.nz;
     for_rows2(&mut cl.f, &mut cl.u, csy, parallel, |jc, f, u| {
         f.fill(0.0);
         u.fill(0.0);
-        for j in (2 * jc)..(2 * jc + 2).min(fl.ny) {
-            for i in 0..fl.nx {
-                let bf = (j * fl.nx + i) * nz;
-                let q = (i / 2) * nz;
-                for k in 0..nz {
-                    if fl.mask[bf + k] {
-                        f[q + k] += fl.residual_at(i, j, bf + k, k);
-                    }
-                }
-            }
-        }
+        for_children_of_row(fl, jc, |p, q, [i, j, k]| f[q] += fl.residual_at(i, j, p, k));
     });
 }
 
@@ -404,7 +394,7 @@ fn coarsen(fl: &Level, cl: &mut Level, parallel: bool) {
     let csy = cl.row_len();
     for_rows(&mut cl.mask, csy, parallel, |jc, row| {
         row.fill(false);
-        for_children_of_row(fl, jc, |_, q| row[q] = true);
+        for_children_of_row(fl, jc, |_, q, _| row[q] = true);
     });
     coarsen_sum(fl, &fl.cx, &mut cl.cx, csy, 0.5, Faces::CrossX, parallel);
     coarsen_sum(fl, &fl.cy, &mut cl.cy, csy, 0.5, Faces::CrossY, parallel);

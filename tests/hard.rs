@@ -197,20 +197,18 @@ fn a_thread_pressed_into_the_wall_slides_freely_along_it() {
 }
 
 #[test]
-fn a_thread_clamped_on_a_wall_at_a_grazing_angle_rings_without_taking_off() {
+fn a_thread_clamped_on_a_wall_at_a_grazing_angle_starts_unstressed_and_stays_at_rest() {
     let r = run("grazing_clamp", Some(5000), 250, &[]);
     rod_healthy(&r, "grazing_clamp");
     let e = r.series("energy_total");
-    // The settled kink's bending energy, then ringing: the wall never adds
-    // energy (before the settle, kinetic energy reached 4e3 from rest). It
-    // may take some, since contacts are inelastic (the normal velocity into
-    // the wall is removed): 6% by t = 20. Symplectic fluctuations: 0.6%.
-    assert!(e[0] > 1.0 && e[0] < 10.0, "initial energy {}", e[0]);
-    let gain = e.iter().map(|x| x - e[0]).fold(f64::MIN, f64::max);
-    assert!(gain < 1e-2 * e[0], "energy rose by {gain:e} above {}", e[0]);
-    assert!(*e.last().unwrap() <= e[0], "energy ended above its start: {e:?}");
+    // Next to the attachment the clearance is filleted (min(r_f, s sin φ),
+    // `walls::RootFillet`), so the straight thread is a consistent start:
+    // no kink, no energy, and nothing to ring. Before the fillet its first
+    // free node was pushed to r_f, the settled kink held 3.65 of bending
+    // energy and the thread rang against the wall.
+    assert!(e.iter().all(|x| x.abs() < 1e-12), "energy {e:?}");
     let ke = r.series("energy_kinetic");
-    assert!(ke.iter().all(|k| *k < e[0]), "kinetic energy above the initial total: {ke:?}");
+    assert!(ke.iter().all(|k| *k < 1e-12), "kinetic energy {ke:?}");
     let pen = r.num("max_wall_penetration");
     assert!(pen < 1e-9, "penetration {pen:e}");
     // Inextensible (the arc includes the clamp's half edge behind the wall).

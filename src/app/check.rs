@@ -44,6 +44,7 @@ fn check_one(name: &str, sets: &[String]) -> Result<()> {
     print_stable_step(&spec);
     print_rod_groups(&spec);
     print_drag_groups(&spec);
+    print_corner_reach(&spec);
     print_plate_groups(p);
     for w in &spec.warnings {
         println!("  warning: {w}");
@@ -97,7 +98,7 @@ fn print_rod_groups(spec: &SceneSpec) {
     // T = T_elast the paper's groups are α' = 1, β' = β/α.
     let mut line = format!(
         "  groups (λ = 1 length unit, T = T_elast = √(mλ³/α) = {:.4e} time units): α' = 1, β' = β/α = {:.4}",
-        (rod.mass / rod.alpha).sqrt(),
+        (rod.line_density() * rod.edge_length() / rod.alpha).sqrt(),
         rod.beta / rod.alpha,
     );
     if let Some(f) = &p.flow {
@@ -112,7 +113,14 @@ fn print_rod_groups(spec: &SceneSpec) {
 /// Cox drag at the thread's scale: Sp and the relaxation times.
 fn print_drag_groups(spec: &SceneSpec) {
     let Some(g) = models::rod::drag_groups(spec) else { return };
-    let regime = if g.node_relaxation > g.advection {
+    let overdamped = spec.preset.rod.as_ref().is_some_and(|r| r.inertia == crate::rod::Inertia::Overdamped);
+    let regime = if overdamped {
+        match g.elastoviscous {
+            sp if sp > 10.0 => "≫ 1, overdamped: the flow carries the thread like a string",
+            sp if sp < 0.1 => "≪ 1, overdamped: the thread keeps its shape, deflection ≈ Sp L",
+            _ => "≈ 1, overdamped: flow and elasticity both shape the thread",
+        }
+    } else if g.node_relaxation > g.advection {
         "but the node velocities relax more slowly than the flow passes the thread (L/U): \
          inertia and the initial velocity set the early motion"
     } else if g.elastoviscous > 10.0 {
@@ -126,6 +134,25 @@ fn print_drag_groups(spec: &SceneSpec) {
         "  drag at the thread's scale: Γ⊥ = η 2π f⊥ Σw = {:.4e}; Sp = Γ⊥ U L²/(8α) = {:.3e} ({regime}); \
          node velocities relax to the flow in {:.3e}, the first bending mode in {:.3e}; L/U = {:.3e} (time units)",
         g.gamma_perp, g.elastoviscous, g.node_relaxation, g.bending_relaxation, g.advection
+    );
+}
+
+/// Whether a corner-flow thread is long enough to touch the opposite corner.
+fn print_corner_reach(spec: &SceneSpec) {
+    let Some(r) = models::rod::corner_reach(spec) else { return };
+    let which = if r.inner { "inner" } else { "outer" };
+    let verdict = if r.possible() {
+        format!("it can touch it (a straight thread needs {:.4})", r.needed())
+    } else {
+        format!(
+            "it is geometrically unable to reach it: touching needs {:.4} (the reach radius is {:.4})",
+            r.needed(),
+            r.reach
+        )
+    };
+    println!(
+        "  opposite corner: the {which} corner is {:.4} from the attachment; the thread is {:.4} long; {verdict}",
+        r.distance, r.longest
     );
 }
 

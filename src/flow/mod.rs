@@ -10,6 +10,7 @@
 //! | [`Poiseuille`] | `poiseuille.rs` | Hagen–Poiseuille flow in a circular tube along +z (helix scene) |
 //! | [`RectangularDuct`] | `duct.rs` | fully developed flow in a straight rectangular duct, Bruus eq. 3.48 series |
 //! | [`CornerFlow`] | `corner/` | steady Stokes flow in a rectangular channel with a 90° bend, solved here on a MAC grid and cached |
+//! | [`Uniform`] | `uniform.rs` | the same velocity everywhere (streamers in a wide channel, closed-form checks) |
 //! | [`GridField`] | `grid_field.rs` | any field given on a regular grid of nodes, trilinearly interpolated (the corner solver's output and imported fields) |
 //!
 //! [`import`] reads COMSOL / OpenFOAM text exports (`x y z u v w`) into a
@@ -27,11 +28,13 @@ pub mod import;
 pub mod poiseuille;
 pub mod sampling;
 pub mod streamline;
+pub mod uniform;
 
 pub use corner::{CornerChannel, CornerFlow, StokesParams};
 pub use duct::RectangularDuct;
 pub use grid_field::GridField;
 pub use poiseuille::Poiseuille;
+pub use uniform::Uniform;
 
 use glam::DVec3;
 

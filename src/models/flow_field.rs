@@ -3,7 +3,7 @@
 //! grid.
 
 use super::{BuildError, BuildMode};
-use crate::flow::{CornerFlow, GridField, Poiseuille, VelocityField};
+use crate::flow::{CornerFlow, GridField, Poiseuille, Uniform, VelocityField};
 use crate::preset::{FlowKind, FlowParams, Preset};
 use glam::DVec3;
 use std::path::PathBuf;
@@ -73,6 +73,13 @@ pub fn build(p: &Preset, mode: BuildMode) -> Result<(Arc<dyn VelocityField>, Str
             };
             flow.scale_velocity(f.max_speed);
             Ok((Arc::new(flow), format!("{note}, max inlet speed {}", f.max_speed)))
+        }
+        FlowKind::Uniform => {
+            let u = DVec3::from_array(f.direction).normalize() * f.max_speed;
+            // Drawn around the rod: its length in every direction.
+            let (o, l) = p.rod.as_ref().map_or((DVec3::ZERO, 1.0), |r| (DVec3::from_array(r.initial.origin), r.length));
+            let extent = (o - DVec3::splat(l), o + DVec3::splat(l));
+            Ok((Arc::new(Uniform { velocity: u, extent }), format!("uniform, U = {u:?}")))
         }
         FlowKind::Import => {
             let mut g: GridField = crate::flow::import::read_grid_file(std::path::Path::new(&f.file))

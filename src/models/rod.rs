@@ -10,12 +10,14 @@ use crate::preset::{Effect, SceneSpec, ViewParams};
 use crate::rod::contact::penalty::SelfContactPenalty;
 use crate::rod::contact::projection::SelfContactProjector;
 use crate::rod::contact::{self, ContactTreatment};
-use crate::rod::forces::{CoxCoefficients, CoxDrag, Damping, EndLoad, Gravity};
+use crate::rod::forces::{CoxDrag, Damping, EndLoad, Gravity};
 use crate::rod::growth::Growth;
 use crate::rod::{Contact, RodEffects, RodError, RodPipeline, StageError, reaction};
 use crate::sim::{Model, SimError};
 use crate::viz::{Item, Layout, Panel3D};
-use crate::walls::{BoxUnionWall, Treatment, TubeProfile, TubeWall, WallGeometry, WallPenalty, WallProjector};
+use crate::walls::{
+    BoxUnionWall, RootFillet, Treatment, TubeProfile, TubeWall, WallGeometry, WallPenalty, WallProjector,
+};
 use rand::SeedableRng;
 use serde_json::{Map, Value, json};
 use std::sync::Arc;
@@ -50,7 +52,10 @@ pub struct RodModel {
     max_residual: f64,
     /// The corner opposite the attachment (corner channels only).
     target_corner: Option<DVec3>,
-    /// First time the free end came within reach of the opposite corner.
+    /// A node touches the opposite corner edge within this planar distance
+    /// of it: its contact distance plus `corner.reach_tolerance`.
+    corner_reach: f64,
+    /// First time a free node touched the opposite corner edge.
     corner: Option<f64>,
     min_corner_distance: f64,
     /// The preset's η and the η the drag uses (`eta · eta_scale`).
@@ -61,17 +66,14 @@ pub struct RodModel {
     stable: Option<(f64, &'static str)>,
     /// Largest [`RodModel::wall_penetration`] after any step so far.
     max_penetration: f64,
+    /// The clearance fillet of a start clamp attached on the wall.
+    root: Option<RootFillet>,
     /// Self-contact, when the scene has it: the filament radius and the
     /// arc below which pairs are skipped.
     self_contact: Option<(f64, f64)>,
     /// Largest overlap of two edges, `2r − d`, after any step so far.
     max_self_overlap: f64,
 }
-
-/// The free end has reached the opposite corner when it is within this
-/// fraction of the channel width of it (the corner's wall points are at the
-/// filament radius from it, so a few radii).
-pub const CORNER_REACH: f64 = 0.1;
 
 /// Corner-flow metrics of a thread (paper §2.3, Fig. 7).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -113,6 +115,9 @@ pub fn stable_step(scene: &SceneSpec) -> Option<(f64, &'static str)> {
     // Growth splits edges at split_factor × Δ into halves: the shortest edge.
     let d = rod.edge_length()
         * p.growth.as_ref().filter(|_| scene.has(Effect::Growth)).map_or(1.0, |g| (0.5 * g.split_factor).min(1.0));
+    if rod.inertia == crate::rod::Inertia::Overdamped {
+        return overdamped_step(scene, d);
+    }
     let h_bend = rod.bending_step_limit_for(d);
     let mut best = (h_bend, "bending (2/√(16α/(mΔ³)))");
     if scene.has(Effect::Twist) {
@@ -152,6 +157,47 @@ pub fn stable_step(scene: &SceneSpec) -> Option<(f64, &'static str)> {
     Some(best)
 }
 
+/// The step limit of the overdamped mode ([`crate::rod::overdamped`]):
+/// bending is implicit, so what limits it is the flow, resolved when a node
+/// moves at most a tenth of an edge per step (`0.1 Δ / U`, `U` the flow's
+/// `max_speed`), and the explicit stiff terms, whose rate is `k/c` with the
+/// node drag c in place of the mass: penalty walls `2c/k`, penalty
+/// self-contact `c/k`. Without fluid drag the damping rate gives c = γm.
+fn overdamped_step(scene: &SceneSpec, d: f64) -> Option<(f64, &'static str)> {
+    let p = &scene.preset;
+    let rod = p.rod.as_ref()?;
+    let mut c = 0.0;
+    let mut best = (f64::INFINITY, "nothing explicit (overdamped, bending implicit)");
+    if scene.has(Effect::FluidDrag)
+        && let Some(f) = &p.flow
+    {
+        let coef = f.cox.coefficients(f.kappa);
+        let unit = match f.drag_weights {
+            crate::rod::forces::DragWeights::Thread => rod.length,
+            crate::rod::forces::DragWeights::Lambda => 1.0,
+        };
+        c += f.eta_effective() * std::f64::consts::TAU * coef.par * d / unit;
+        best = (0.1 * d / f.max_speed, "the flow (0.1 Δ/U: a tenth of an edge per step)");
+    }
+    if scene.has(Effect::Damping) {
+        c += p.damping.unwrap_or_default().rate * rod.line_density() * d;
+    }
+    if scene.has(Effect::Walls) && p.walls.unwrap_or_default().treatment == Treatment::Penalty {
+        let h = 2.0 * c / p.walls.unwrap_or_default().stiffness;
+        if h < best.0 {
+            best = (h, "penalty walls (2c/k, c the node drag)");
+        }
+    }
+    let contact = p.self_contact.unwrap_or_default();
+    if scene.has(Effect::SelfContact) && contact.treatment == ContactTreatment::Penalty {
+        let h = c / contact.stiffness;
+        if h < best.0 {
+            best = (h, "penalty self-contact (c/k, c the node drag)");
+        }
+    }
+    Some(best)
+}
+
 /// Thread-scale numbers of Cox's drag in a rod scene (printed by
 /// `biofilm check`): whether the flow or the thread's elasticity shapes it,
 /// and on what time scales. `U` is the flow's `max_speed` (the Poiseuille
@@ -184,7 +230,7 @@ pub fn drag_groups(scene: &SceneSpec) -> Option<DragGroups> {
         return None;
     }
     let (rod, f) = (p.rod.as_ref()?, p.flow.as_ref()?);
-    let coef = if f.second_order { CoxCoefficients::new(f.kappa) } else { CoxCoefficients::leading(f.kappa) };
+    let coef = f.cox.coefficients(f.kappa);
     let l = rod.length;
     let weights = match f.drag_weights {
         crate::rod::forces::DragWeights::Thread => 1.0,
@@ -197,9 +243,54 @@ pub fn drag_groups(scene: &SceneSpec) -> Option<DragGroups> {
     Some(DragGroups {
         gamma_perp,
         elastoviscous: gamma_perp * u * l * l / (8.0 * rod.alpha),
-        node_relaxation: rod.mass / (gamma_perp * node_weight),
+        node_relaxation: rod.line_density() * rod.edge_length() / (gamma_perp * node_weight),
         bending_relaxation: (gamma_perp / l) * l.powi(4) / (LAMBDA1.powi(4) * rod.alpha),
         advection: l / u,
+    })
+}
+
+/// Whether a corner-flow thread can touch the corner opposite its
+/// attachment at all (printed by `biofilm check`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CornerReach {
+    /// Planar distance from the attachment to the opposite corner edge.
+    pub distance: f64,
+    /// The reach radius: the contact distance plus `corner.reach_tolerance`.
+    pub reach: f64,
+    /// The longest the thread gets: `rod.length`, or `growth.stop_length`
+    /// with the `growth` effect.
+    pub longest: f64,
+    /// Whether the opposite corner is the inner (re-entrant) one.
+    pub inner: bool,
+}
+
+impl CornerReach {
+    /// Length a straight thread needs to touch the corner, `distance − reach`.
+    pub fn needed(&self) -> f64 {
+        self.distance - self.reach
+    }
+
+    /// Whether the thread is long enough to touch the corner at all.
+    pub fn possible(&self) -> bool {
+        self.longest >= self.needed()
+    }
+}
+
+/// [`CornerReach`] of a scene in a corner channel.
+pub fn corner_reach(scene: &SceneSpec) -> Option<CornerReach> {
+    let p = &scene.preset;
+    let (rod, c) = (p.rod.as_ref()?, p.channel.as_ref()?);
+    let a = DVec3::from_array(rod.initial.origin);
+    let oc = c.opposite_corner(a);
+    let longest = match &p.growth {
+        Some(g) if scene.has(Effect::Growth) && g.stop_length > 0.0 => g.stop_length.max(rod.length),
+        _ => rod.length,
+    };
+    Some(CornerReach {
+        distance: (a.x - oc.x).hypot(a.y - oc.y),
+        reach: c.corner_contact_distance(oc, rod.radius) + p.corner.unwrap_or_default().reach_tolerance,
+        longest,
+        inner: oc == c.inner_corner(),
     })
 }
 
@@ -236,6 +327,7 @@ fn effects(
     scene: &SceneSpec,
     rod: &crate::rod::RodParams,
     wall: Option<&Arc<dyn WallGeometry>>,
+    root: Option<RootFillet>,
     mode: BuildMode,
 ) -> Result<(RodEffects, Option<FlowAndNote>), BuildError> {
     let p = &scene.preset;
@@ -254,7 +346,13 @@ fn effects(
             Treatment::Penalty => {
                 fx.forces.push(Box::new(WallPenalty { wall: w, clearance: rod.radius, stiffness: wp.stiffness }))
             }
-            Treatment::Projection => fx.wall_projection = Some(Box::new(WallProjector::new(w, rod.radius))),
+            Treatment::Projection => {
+                let projector = WallProjector::new(w, rod.radius);
+                fx.wall_projection = Some(Box::new(match root {
+                    Some(r) => projector.with_root(r),
+                    None => projector,
+                }))
+            }
         }
     }
     if scene.has(Effect::SelfContact) {
@@ -270,12 +368,12 @@ fn effects(
     if scene.has(Effect::FluidDrag) {
         let f = p.flow.clone().unwrap_or_default();
         let (field, note) = flow_field::build(p, mode)?;
-        let coef = if f.second_order { CoxCoefficients::new(f.kappa) } else { CoxCoefficients::leading(f.kappa) };
         fx.implicit.push(Box::new(CoxDrag {
             field: field.clone(),
-            coef,
+            coef: f.cox.coefficients(f.kappa),
             eta: f.eta_effective(),
             weights: f.drag_weights,
+            initial_length: rod.length,
         }));
         flow = Some((field, note));
     }
@@ -290,6 +388,50 @@ fn effects(
         fx.post.push(Box::new(growth));
     }
     Ok((fx, flow))
+}
+
+/// The clearance fillet of a start clamp attached on the wall (its clamp
+/// point `rod.initial.origin` within `rod.radius` of it), or `None`; an
+/// attachment behind the wall, or a clamp pointing into or along it, is
+/// an input error.
+fn root_fillet(rod: &crate::rod::RodParams, wall: &dyn WallGeometry) -> Result<Option<RootFillet>, BuildError> {
+    if rod.start.kind != crate::rod::EndKind::Clamped {
+        return Ok(None);
+    }
+    let a = DVec3::from_array(rod.initial.origin);
+    let q = wall.query(a);
+    // Round-off of an attachment written on the wall.
+    let on_wall = 1e-9 * rod.length;
+    if q.distance < -on_wall {
+        return Err(BuildError::Input(format!(
+            "rod.initial.origin: the attachment ({:.3}, {:.3}, {:.3}) lies {:.3} inside the wall of the {}; \
+             put it on the wall or in the fluid",
+            a.x,
+            a.y,
+            a.z,
+            -q.distance,
+            wall.name()
+        )));
+    }
+    if q.distance >= rod.radius {
+        return Ok(None);
+    }
+    // The normal is not defined on the wall itself: take it just inside,
+    // along the thread.
+    let t = DVec3::from_array(rod.initial.direction).normalize();
+    let probe = wall.query(a + 1e-6 * rod.length * t);
+    let sin_angle = if probe.distance > 0.0 { t.dot(probe.normal) } else { -1.0 };
+    if sin_angle <= 1e-3 {
+        return Err(BuildError::Input(format!(
+            "rod.initial.direction: the thread attached on the wall of the {} at ({:.3}, {:.3}, {:.3}) points into \
+             or along the wall (its component along the inward normal is {sin_angle:.3}); point it into the fluid",
+            wall.name(),
+            a.x,
+            a.y,
+            a.z
+        )));
+    }
+    Ok(Some(RootFillet { sin_angle }))
 }
 
 /// Checks that no free node of the initial rod lies outside the walls and,
@@ -343,7 +485,11 @@ impl RodModel {
         let p = &scene.preset;
         let rod_params = p.rod.ok_or_else(|| BuildError::Setup("no [rod] table".into()))?;
         let (surround, wall) = surroundings(scene);
-        let (fx, flow) = effects(scene, &rod_params, wall.as_ref(), mode)?;
+        let root = match wall.as_ref().filter(|_| scene.has(Effect::Walls)) {
+            Some(w) => root_fillet(&rod_params, w.as_ref())?,
+            None => None,
+        };
+        let (fx, flow) = effects(scene, &rod_params, wall.as_ref(), root, mode)?;
         let growth = scene.has(Effect::Growth).then(|| p.growth.clone().unwrap_or_default());
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(p.seed);
         // The initial frames and twist depend only on the preset's rod values:
@@ -396,6 +542,12 @@ impl RodModel {
             (Surround::Channel(c), Some(&a)) => Some(c.opposite_corner(a)),
             _ => None,
         };
+        let corner_reach = match (surround, target_corner) {
+            (Surround::Channel(c), Some(oc)) => {
+                c.corner_contact_distance(oc, rod_params.radius) + p.corner.unwrap_or_default().reach_tolerance
+            }
+            _ => 0.0,
+        };
         let (flow, flow_note) = flow.map_or((None, None), |(f, n)| (Some(f), Some(n)));
         Ok(Self {
             pipe,
@@ -407,6 +559,7 @@ impl RodModel {
             color_scale,
             tip0,
             target_corner,
+            corner_reach,
             max_residual: 0.0,
             corner: None,
             min_corner_distance: f64::INFINITY,
@@ -416,6 +569,7 @@ impl RodModel {
             walls_on: scene.has(Effect::Walls),
             stable: stable_step(scene),
             max_penetration: 0.0,
+            root,
             self_contact,
             max_self_overlap: 0.0,
         })
@@ -469,32 +623,58 @@ impl RodModel {
         DVec3::new(tip.x - oc.x, tip.y - oc.y, 0.0).length()
     }
 
-    /// Time at which the free end first came within [`CORNER_REACH`] channel
-    /// widths of the opposite corner.
+    /// Time at which a free node first touched the opposite corner edge:
+    /// came within [`Self::corner_reach`] of it.
     pub fn time_to_corner(&self) -> Option<f64> {
         self.corner
     }
 
-    /// Closest mid-plane approach of the free end to the opposite corner
-    /// over the steps so far (infinite before the first step).
+    /// Closest approach of any free node's centreline to the opposite
+    /// corner edge (planar distance to the vertical edge) over the steps so
+    /// far (infinite before the first step).
     pub fn min_corner_distance(&self) -> f64 {
         self.min_corner_distance
     }
 
+    /// Planar distance from the opposite corner edge within which a node
+    /// touches it: [`CornerChannel::corner_contact_distance`] plus
+    /// `corner.reach_tolerance` (0 outside corner channels).
+    pub fn corner_reach(&self) -> f64 {
+        self.corner_reach
+    }
+
+    /// Planar distance from the opposite corner edge of the free node
+    /// closest to it.
+    fn closest_to_corner(&self) -> f64 {
+        let Some(oc) = self.target_corner else { return f64::INFINITY };
+        let r = &self.pipe.world.rod;
+        r.x.iter()
+            .zip(&r.dof)
+            .filter(|(_, d)| !d.is_fixed())
+            .map(|(p, _)| (p.x - oc.x).hypot(p.y - oc.y))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Largest overlap of the filament with the wall over the free nodes,
-    /// `r_f − d` (d the node's distance to the wall, positive inside), or 0
-    /// when no node's surface is past the wall; 0 without the `walls` effect.
-    /// Held (clamped) nodes are skipped: a clamp may anchor behind a wall.
+    /// `c − d` (d the node's distance to the wall, positive inside; c its
+    /// clearance, `r_f` or less next to a clamp attached on the wall, see
+    /// [`RootFillet`]), or 0 when no node is closer than its clearance; 0
+    /// without the `walls` effect. Held (clamped) nodes are skipped: a clamp
+    /// may anchor behind a wall.
     pub fn wall_penetration(&self) -> f64 {
         let Some(wall) = self.wall.as_ref().filter(|_| self.walls_on) else { return 0.0 };
         let w = &self.pipe.world;
         let r = w.params.radius;
         let mut worst = 0.0_f64;
-        for (p, d) in w.rod.x.iter().zip(&w.rod.dof) {
-            if d.is_fixed() || wall.surely_clear(*p, r) {
+        // Arc of node i past the clamp point (node 0 half an edge behind it).
+        let mut s = -0.5 * w.rod.rest.first().copied().unwrap_or(0.0);
+        for (i, (p, d)) in w.rod.x.iter().zip(&w.rod.dof).enumerate() {
+            let c = self.root.map_or(r, |f| f.clearance(r, s));
+            s += w.rod.rest.get(i).copied().unwrap_or(0.0);
+            if d.is_fixed() || wall.surely_clear(*p, c) {
                 continue;
             }
-            worst = worst.max(r - wall.query(*p).distance);
+            worst = worst.max(c - wall.query(*p).distance);
         }
         worst
     }
@@ -633,6 +813,10 @@ fn sim_error(e: StageError, scene: &RodModel) -> SimError {
         }
         RodError::Twist(_) => ("twist solve".into(), Some("raise rod.twist_max_iter or loosen rod.twist_tol".into())),
         RodError::TooManyNodes { .. } => ("growth".into(), Some("raise growth.max_nodes or lower growth.speed".into())),
+        RodError::Overdamped(p) => (
+            format!("unknown {} (node {})", p.row, p.row / 3),
+            Some("give every free node a drag: fluid_drag with flow.eta > 0, or damping".into()),
+        ),
     };
     SimError { message: e.error.to_string(), place, hint }
 }
@@ -648,12 +832,12 @@ impl Model for RodModel {
             let gap = self.pipe.world.self_gap;
             self.max_self_overlap = self.max_self_overlap.max(-gap);
         }
-        // Only the tip distance, every step: the full corner metrics sample
-        // the flow along the whole thread and are computed per frame.
-        if let (Surround::Channel(c), Some(tip)) = (self.surround, self.pipe.world.rod.x.last()) {
-            let d = self.tip_to_corner(&c, *tip);
+        // Only the nodes' distances, every step: the full corner metrics
+        // sample the flow along the whole thread and are computed per frame.
+        if let Surround::Channel(_) = self.surround {
+            let d = self.closest_to_corner();
             self.min_corner_distance = self.min_corner_distance.min(d);
-            if self.corner.is_none() && d <= CORNER_REACH * c.width {
+            if self.corner.is_none() && d <= self.corner_reach {
                 self.corner = Some(self.pipe.world.rod.time);
             }
         }
@@ -719,7 +903,7 @@ impl Model for RodModel {
             items.push(Item::Points {
                 path: "walls/opposite_corner".into(),
                 points: vec![[oc.x as f32, oc.y as f32, oc.z as f32]],
-                radius: (CORNER_REACH * c.width) as f32,
+                radius: self.corner_reach.max(0.02 * c.width) as f32,
                 colors: vec![[255, 80, 80, 120]],
             });
         }

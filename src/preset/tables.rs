@@ -76,6 +76,9 @@ pub struct Preset {
     /// A channel with a 90° bend (corner-flow scenes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub channel: Option<CornerChannel>,
+    /// What counts as reaching the opposite corner (corner-flow scenes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corner: Option<CornerParams>,
     /// The unperturbed flow and the drag it exerts.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub flow: Option<FlowParams>,
@@ -146,6 +149,8 @@ pub enum FlowKind {
     Corner,
     /// A regular-grid field read from `file`.
     Import,
+    /// `max_speed` along `direction`, everywhere.
+    Uniform,
 }
 
 /// `[flow]`: the unperturbed flow and Cox's drag in it.
@@ -165,14 +170,18 @@ pub struct FlowParams {
     pub eta_scale: f64,
     /// κ = r/L, the thread's aspect ratio in Cox's formula. Default 0.05 (Fig. 7).
     pub kappa: f64,
-    /// Keep both terms of Cox's expansion (true) or only the leading 1/ln κ term. Default true.
-    pub second_order: bool,
+    /// Form of Cox's coefficients: `two_term` (the paper's eq. force, κ ≤
+    /// 0.1), `leading` (the 1/ln κ term) or `resummed` (`2/(ln(2/κ) + ½)`,
+    /// `1/(ln(2/κ) − ½)`, equal to two_term to O(ε²), κ ≤ 0.4). Default `two_term`.
+    pub cox: crate::rod::forces::CoxForm,
     /// What the drag quadrature weights are measured in. Default `thread`.
     pub drag_weights: DragWeights,
     /// Maximum speed of the unperturbed flow, in the scene's velocity unit
     /// (λ/T_elast in the dimensionless form): the Poiseuille centreline speed,
     /// or the corner flow's maximum on the inlet section. Default 1.
     pub max_speed: f64,
+    /// Direction of the `uniform` flow (normalised). Default +x.
+    pub direction: [f64; 3],
     /// Corner-channel solver settings (`[flow.solver]`).
     pub solver: StokesParams,
     /// Imported field file (`kind = "import"`): `x y z u v w` text.
@@ -206,9 +215,10 @@ impl Default for FlowParams {
             eta: 3000.0,
             eta_scale: 1.0,
             kappa: 0.05,
-            second_order: true,
+            cox: crate::rod::forces::CoxForm::TwoTerm,
             drag_weights: DragWeights::Thread,
             max_speed: 1.0,
+            direction: [1.0, 0.0, 0.0],
             solver: StokesParams::default(),
             file: String::new(),
             length_scale: 1.0,
@@ -229,8 +239,23 @@ impl FlowParams {
     pub fn validate(&self) -> Result<(), Invalid> {
         check::non_negative("eta", self.eta)?;
         check::positive("eta_scale", self.eta_scale)?;
-        check::in_open_range("kappa", self.kappa, 0.0, 0.5)?;
+        check::positive("kappa", self.kappa)?;
+        let max_kappa = self.cox.max_kappa();
+        if self.kappa > max_kappa {
+            let hint = match self.cox {
+                crate::rod::forces::CoxForm::TwoTerm => {
+                    " (the two-term f⊥ falls below f∥ above κ = 0.112; flow.cox = \"resummed\" holds to 0.4)"
+                }
+                _ => " (slender-body theory needs κ ≪ 1)",
+            };
+            return Err(Invalid::new("kappa", self.kappa, format!("a value in (0, {max_kappa}]{hint}")));
+        }
         check::positive("max_speed", self.max_speed)?;
+        let d = self.direction;
+        let norm = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return Err(Invalid::new("direction", format!("{d:?}"), "a non-zero finite vector"));
+        }
         check::positive("length_scale", self.length_scale)?;
         check::positive("velocity_scale", self.velocity_scale)?;
         self.solver.validate().map_err(|e| e.within("solver"))?;
@@ -238,6 +263,24 @@ impl FlowParams {
             return Err(Invalid::new("file", "\"\"", "the path of the field to import (kind = \"import\")"));
         }
         Ok(())
+    }
+}
+
+/// `[corner]`: the corner-flow scene's observable, reaching the corner
+/// opposite the attachment (seed §2.3, Fig. 7).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct CornerParams {
+    /// A node touches the opposite corner edge when its centreline is
+    /// within its contact distance (`rod.radius` from the re-entrant inner
+    /// edge, `√2 rod.radius` from the outer one, where the thread touches
+    /// both walls) plus this tolerance \[length\]. Default 0.05.
+    pub reach_tolerance: f64,
+}
+
+impl Default for CornerParams {
+    fn default() -> Self {
+        Self { reach_tolerance: 0.05 }
     }
 }
 

@@ -153,6 +153,9 @@ fn rod_surroundings(p: &Preset) -> Result<(), Invalid> {
     if let Some(w) = &p.walls {
         w.validate().map_err(|e| e.within("walls"))?;
     }
+    if let Some(c) = &p.corner {
+        check::non_negative("corner.reach_tolerance", c.reach_tolerance)?;
+    }
     if let Some(c) = &p.self_contact {
         c.validate().map_err(|e| e.within("self_contact"))?;
     }
@@ -188,8 +191,19 @@ fn rod_forces(p: &Preset, n: usize) -> Result<(), Invalid> {
 /// listed is ignored with a warning.
 fn rod_effect_tables(p: &Preset, warnings: &mut Vec<String>) -> Result<(), Invalid> {
     let has = |e: Effect| p.effects.contains(&e);
+    let overdamped = p.rod.as_ref().is_some_and(|r| r.inertia == crate::rod::Inertia::Overdamped);
+    if overdamped && !has(Effect::FluidDrag) && !has(Effect::Damping) {
+        return Err(Invalid::new(
+            "rod.inertia",
+            "\"overdamped\"",
+            "the `fluid_drag` or `damping` effect: without inertia the drag is what moves the rod",
+        ));
+    }
     if has(Effect::Walls) && p.tube.is_none() && p.channel.is_none() {
         return Err(Invalid::new("effects", "\"walls\"", "a [tube] or [channel] table for the `walls` effect"));
+    }
+    if p.corner.is_some() && p.channel.is_none() {
+        warnings.push("[corner] is given but there is no [channel]: it is ignored".into());
     }
     if has(Effect::FluidDrag) && p.flow.is_none() {
         return Err(Invalid::new("effects", "\"fluid_drag\"", "a [flow] table for the `fluid_drag` effect"));

@@ -27,6 +27,10 @@ pub enum RodError {
         /// Stage after which it was detected.
         stage: &'static str,
     },
+    /// The overdamped step's linear system is not positive definite (a node
+    /// without drag: no mobility).
+    #[error("overdamped step: {0}; every free node needs a drag (fluid_drag or damping)")]
+    Overdamped(#[from] super::banded::NotPositiveDefinite),
     /// Growth exceeded the capacity reserved for nodes.
     #[error("growth: {nodes} nodes exceed the limit of {limit} (rod.max_nodes)")]
     TooManyNodes {

@@ -23,10 +23,13 @@
 //! - twist energy, quasistatic solve and holonomy force: [`twist`] (eqs.
 //!   energydiscrete, quasistaticdiscrete);
 //! - Verlet prediction and velocity update: [`stages`] (eqs. newtondiscrete, verlet);
+//!   the overdamped (Stokes-regime) step instead: [`overdamped`], with the
+//!   banded solve of [`banded`];
 //! - inextensibility projection: [`projection`] (eqs. multipliers, multipliers2);
 //! - prescribed end motion: [`ends`]; reactions at the held ends: [`reaction`];
 //! - external forces: [`forces`]; growth: [`growth`]; self-contact: [`contact`].
 
+pub mod banded;
 pub mod bending;
 pub mod build;
 pub mod contact;
@@ -37,6 +40,7 @@ pub mod forces;
 pub mod frames;
 pub mod geometry;
 pub mod growth;
+pub mod overdamped;
 pub mod params;
 pub mod pipeline;
 pub mod projection;
@@ -52,7 +56,7 @@ mod tests;
 pub use dof::Dof;
 pub use ends::{Ramp, RampShape};
 pub use error::RodError;
-pub use params::{EndKind, EndParams, InitialShape, RodParams};
+pub use params::{EndKind, EndParams, Inertia, InitialShape, RodParams};
 pub use pipeline::{RodEffects, RodPipeline, StageError};
 pub use state::{Clamp, Rod};
 pub use world::{Contact, Counters, Energies, RodWorld};

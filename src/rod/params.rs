@@ -38,6 +38,12 @@ pub struct RodParams {
     pub mass_per_length: f64,
     /// Filament radius r \[length\]: wall clearance and drawing. Default 0.01.
     pub radius: f64,
+    /// Node dynamics: `inertial` (Newton's law, Verlet; the paper's eq.
+    /// newtondiscrete, default) or `overdamped` (no inertia: the drag
+    /// balances the forces at every instant, the Stokes regime of a
+    /// streamer; needs `fluid_drag` or `damping`; the projection then always
+    /// uses the `fast` directions). See [`crate::rod::overdamped`].
+    pub inertia: Inertia,
     /// Constraint directions of the projection: `symplectic` (SHAKE, no
     /// energy drift; default) or `fast` (the paper's fast projection,
     /// first-order dissipative). See [`crate::rod::projection`].
@@ -58,6 +64,17 @@ pub struct RodParams {
     pub initial: InitialShape,
 }
 
+/// How the nodes move (`rod.inertia`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Inertia {
+    /// Newton's law with node masses, symplectic Verlet (paper §2.2.7).
+    #[default]
+    Inertial,
+    /// No inertia: `Γ(v − U) = F + G`, linearly implicit in bending.
+    Overdamped,
+}
+
 impl Default for RodParams {
     fn default() -> Self {
         Self {
@@ -67,6 +84,7 @@ impl Default for RodParams {
             beta: 0.358,
             mass: 1.0,
             mass_per_length: 0.0,
+            inertia: Inertia::Inertial,
             radius: 0.01,
             projection: ProjectionMethod::Symplectic,
             projection_tol: 1e-10,
@@ -291,6 +309,13 @@ impl RodParams {
         }
         for (name, e) in [("start", &self.start), ("end", &self.end)] {
             e.validate().map_err(|x| x.within(name))?;
+            if self.inertia == Inertia::Overdamped && matches!(e.kind, EndKind::Roller | EndKind::SlidingClamp) {
+                return Err(Invalid::new(
+                    format!("{name}.kind"),
+                    format!("{:?}", e.kind).to_lowercase(),
+                    "free, pinned or clamped with rod.inertia = \"overdamped\" (its ends are fixed or free)",
+                ));
+            }
         }
         let i = &self.initial;
         unit_vector("initial.direction", i.direction)?;

@@ -110,10 +110,15 @@ impl RodPipeline {
         }
         let walls = effects.wall_projection.is_some();
         let contacts = walls || effects.self_contact.is_some();
+        let overdamped = world.params.inertia == super::params::Inertia::Overdamped;
         let mut stages: Vec<Box<dyn Stage>> = vec![Box::new(ElasticForces)];
         stages.extend(effects.forces);
         stages.extend(effects.implicit);
-        stages.push(Box::new(VerletPredict::default()));
+        if overdamped {
+            stages.push(Box::new(super::overdamped::OverdampedPredict::default()));
+        } else {
+            stages.push(Box::new(VerletPredict::default()));
+        }
         if world.rod.drive_start.is_some() || world.rod.drive_end.is_some() {
             stages.push(Box::new(PrescribeEnds));
         }

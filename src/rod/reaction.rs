@@ -114,6 +114,9 @@ pub fn end_reaction(w: &RodWorld, start: bool) -> Option<EndReaction> {
     if held == 0 || w.counters.steps == 0 || n < 3 {
         return None;
     }
+    if w.params.inertia == super::params::Inertia::Overdamped {
+        return overdamped_reaction(w, start, held);
+    }
     let drive: Option<EndDrive> = if start { rod.drive_start } else { rod.drive_end };
     let t_k = rod.time - w.dt;
     let x = &w.x_prev;
@@ -141,6 +144,37 @@ pub fn end_reaction(w: &RodWorld, start: bool) -> Option<EndReaction> {
     for (k, rk) in r.iter().enumerate().take(held) {
         force += *rk;
         moment += (x[held_node(start, k, n)] - point).cross(*rk);
+    }
+    Some(EndReaction { force, moment, point, outward })
+}
+
+/// Without inertia the rod's forces balance at every instant, so the one
+/// held end takes minus the total external force and moment: the drag at
+/// the step's velocities and the explicit forces (the elastic and
+/// constraint forces are internal and sum to zero). `None` when both ends
+/// are held (the balance does not split between them).
+fn overdamped_reaction(w: &RodWorld, start: bool, held: usize) -> Option<EndReaction> {
+    let rod = &w.rod;
+    let n = rod.nodes();
+    if held_count(&rod.dof, !start) > 0 {
+        return None;
+    }
+    let x = &rod.x;
+    let (i0, i1) = (held_node(start, 0, n), held_node(start, 1, n));
+    let point = if held == 2 { 0.5 * (x[i0] + x[i1]) } else { x[i0] };
+    let outward = (x[i0] - x[i1]).normalize_or_zero();
+    let torque = match (start, rod.clamp_start, rod.clamp_end) {
+        (true, Some(_), _) => w.clamp_torques[0],
+        (false, _, Some(_)) => w.clamp_torques[1],
+        _ => 0.0,
+    };
+    let tangent = if start { -outward } else { outward };
+    let (mut force, mut moment) = (DVec3::ZERO, torque * tangent);
+    for (j, ((xj, vj), fj)) in x.iter().zip(&rod.v).zip(&w.force).enumerate() {
+        let drag = w.drag.as_ref().map_or(DVec3::ZERO, |d| d.force(j, *vj));
+        let f = -(*fj + drag);
+        force += f;
+        moment += (*xj - point).cross(f);
     }
     Some(EndReaction { force, moment, point, outward })
 }

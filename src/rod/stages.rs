@@ -164,14 +164,30 @@ impl Stage for Project {
         let contacts_on = constraints.iter().any(Option::is_some);
         let n = w.rod.nodes();
         w.inv_mass.clear();
-        w.inv_mass.extend(w.rod.mass.iter().zip(&w.rod.dof).map(|(m, d)| if d.is_fixed() { 0.0 } else { 1.0 / m }));
+        match (&w.drag, w.params.inertia) {
+            // Overdamped: the drag is the metric of the correction (the
+            // masses before the first step, when no drag is evaluated yet:
+            // the initial placement against the walls).
+            (Some(d), super::params::Inertia::Overdamped) if d.c_perp.iter().any(|c| *c > 0.0) => w
+                .inv_mass
+                .extend(d.c_perp.iter().zip(&w.rod.dof).map(|(c, d)| if d.is_fixed() { 0.0 } else { 1.0 / c })),
+            _ => w
+                .inv_mass
+                .extend(w.rod.mass.iter().zip(&w.rod.dof).map(|(m, d)| if d.is_fixed() { 0.0 } else { 1.0 / m })),
+        }
         if contacts_on {
             w.push.clear();
             w.push.resize(n, DVec3::ZERO);
         }
         let p = &w.params;
-        let settings =
-            ProjectionSettings { method: p.projection, tol: p.projection_tol, max_iter: p.projection_max_iter };
+        // Without inertia SHAKE's directions ∇C(xₖ) leave the tension's
+        // transverse stiffness explicit (Δt ∝ Δ²): the fast projection's
+        // directions at the iterate take it implicitly ([`super::overdamped`]).
+        let method = match p.inertia {
+            super::params::Inertia::Overdamped => super::projection::ProjectionMethod::Fast,
+            super::params::Inertia::Inertial => p.projection,
+        };
+        let settings = ProjectionSettings { method, tol: p.projection_tol, max_iter: p.projection_max_iter };
         w.projection = w.projector.project(
             &mut w.rod.x,
             &w.x_prev,

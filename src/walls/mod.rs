@@ -18,7 +18,7 @@ pub mod tube;
 
 pub use channel::BoxUnionWall;
 pub use penalty::WallPenalty;
-pub use projection::WallProjector;
+pub use projection::{RootFillet, WallProjector};
 pub use tube::{TubeProfile, TubeWall};
 
 use glam::DVec3;

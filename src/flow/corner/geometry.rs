@@ -122,6 +122,20 @@ impl CornerChannel {
         if planar(ic) <= planar(oc) { oc } else { ic }
     }
 
+    /// Closest approach of a filament of radius `radius` to the vertical
+    /// corner edge through `corner` (the centreline's planar distance when
+    /// it touches): `radius` from the re-entrant inner edge, which the
+    /// thread can wrap, `√2 radius` from the outer edge, where it touches
+    /// both walls at once.
+    pub fn corner_contact_distance(&self, corner: DVec3, radius: f64) -> f64 {
+        let ic = self.inner_corner();
+        if (corner.x - ic.x).hypot(corner.y - ic.y) < 1e-12 * self.width {
+            radius
+        } else {
+            std::f64::consts::SQRT_2 * radius
+        }
+    }
+
     /// The point on the outlet arm's inner wall x = L_in, a distance
     /// `distance` downstream of the inner corner, on the mid-plane:
     /// `(L_in, W + distance, H/2)` (the thread's attachment point).

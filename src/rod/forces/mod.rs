@@ -8,7 +8,7 @@ pub mod damping;
 pub mod end_load;
 pub mod gravity;
 
-pub use cox::{CoxCoefficients, CoxDrag, DragWeights};
+pub use cox::{CoxCoefficients, CoxDrag, CoxForm, DragWeights};
 pub use damping::Damping;
 pub use end_load::EndLoad;
 pub use gravity::Gravity;

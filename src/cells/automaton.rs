@@ -21,6 +21,12 @@
 //! cumulatively for each tile shifted"). A division whose shortest path is
 //! longer than `max_push` tile lengths is blocked.
 //!
+//! With [`PushPaths::Euclidean`] the distance is the straight-line
+//! distance to the nearest interface tile and the path a digital straight
+//! line to it, from a field kept in [`super::euclid`]; the chamfer field
+//! below is then not built. The chain shift and the growth vector are the
+//! same.
+//!
 //! ## Distance field
 //! Instead of a search per division (which floods the whole capped interior
 //! once columns reach `nz`, O(R²·nz) per division), the automaton keeps the
@@ -87,6 +93,7 @@
 
 use super::bucket_queue::BucketQueue;
 use super::colony::{CellState, Colony};
+use super::euclid::EuclidField;
 use super::params::PushPaths;
 use rand::Rng;
 use rand::seq::SliceRandom;
@@ -189,7 +196,7 @@ const ISOTROPIC_MOVES: [Move; 10] = [
 /// The moves of `paths`.
 pub fn moves(paths: PushPaths) -> &'static [Move] {
     match paths {
-        PushPaths::Isotropic => &ISOTROPIC_MOVES,
+        PushPaths::Isotropic | PushPaths::Euclidean => &ISOTROPIC_MOVES,
         PushPaths::Faces => &FACE_MOVES,
     }
 }
@@ -236,6 +243,8 @@ pub(super) fn for_neighbours(c: &Colony, b: usize, diagonals: bool, mut f: impl 
 pub struct Automaton {
     /// Pushes may use the in-plane diagonal moves ([`PushPaths::Isotropic`]).
     diagonals: bool,
+    /// The Euclidean field that replaces `dist` with [`PushPaths::Euclidean`].
+    euclid: Option<EuclidField>,
     /// Distance to the interface per tile, in chamfer units, up to
     /// `horizon` ([`FAR`] beyond; module docs). During a repair the tiles of
     /// the affected set carry the [`AFFECTED`] bit.
@@ -267,7 +276,10 @@ impl Automaton {
     /// Scratch sized for `colony`, pushing along `paths`.
     pub fn new(colony: &Colony, paths: PushPaths) -> Self {
         let n = colony.state.len();
-        Self { diagonals: paths == PushPaths::Isotropic, dist: vec![FAR; n], ..Self::default() }
+        match paths {
+            PushPaths::Euclidean => Self { diagonals: true, euclid: Some(EuclidField::default()), ..Self::default() },
+            _ => Self { diagonals: paths == PushPaths::Isotropic, dist: vec![FAR; n], ..Self::default() },
+        }
     }
 
     /// Reabsorption: each dead cell with ≥ `m` live face neighbours becomes a
@@ -355,9 +367,15 @@ impl Automaton {
     /// Distance of every tile to the interface in chamfer units ([`UNIT`]
     /// per tile length; [`FAR`] for tiles outside the graph, cut off from
     /// the interface or farther than [`Automaton::horizon`]), as kept for
-    /// the colony last pushed or rebuilt.
+    /// the colony last pushed or rebuilt. Empty with [`PushPaths::Euclidean`]
+    /// (see [`Automaton::euclidean_field`]).
     pub fn interface_distance(&self) -> &[Distance] {
         &self.dist
+    }
+
+    /// The Euclidean field ([`PushPaths::Euclidean`] only).
+    pub fn euclidean_field(&self) -> Option<&EuclidField> {
+        self.euclid.as_ref()
     }
 
     /// Longest distance the field keeps, in tile lengths.
@@ -371,6 +389,11 @@ impl Automaton {
     pub fn rebuild_field(&mut self, c: &Colony, horizon: usize) {
         self.horizon = horizon_units(horizon);
         let n = c.state.len();
+        if let Some(e) = &mut self.euclid {
+            e.rebuild(c, horizon.min(MAX_HORIZON));
+            self.built_for = Some((n, c.pos.len()));
+            return;
+        }
         self.dist.clear();
         self.dist.resize(n, FAR);
         self.queue.clear();
@@ -423,31 +446,21 @@ impl Automaton {
         if self.built_for != Some((c.state.len(), c.pos.len())) || horizon_units(max_push) > self.horizon {
             self.rebuild_field(c, max_push.max(self.horizon()));
         }
-        let l0 = u32::from(self.dist[b0]);
-        if l0 > horizon_units(max_push) {
-            return false;
-        }
-        // Walk down the field: p_0 = mother, …, p_L = the free tile, each
-        // step to a neighbour whose distance plus the move's length is ours.
-        self.path.clear();
-        self.path.push(b0 as u32);
-        let (mut b, mut d) = (b0, l0);
-        while d > 0 {
-            let mut cand = [(0u32, 0u32); 10];
-            let mut nc = 0;
-            for_neighbours(c, b, self.diagonals, |y, w| {
-                // Finite distances only on occupied tiles and the interface (0).
-                let dy = u32::from(self.dist[y]);
-                if dy + w == d {
-                    cand[nc] = (y as u32, dy);
-                    nc += 1;
-                }
-            });
-            debug_assert!(nc > 0, "distance field out of date at tile {b}");
-            let pick = if nc > 1 { rng.random_range(0..nc as u32) as usize } else { 0 };
-            (b, d) = (cand[pick].0 as usize, cand[pick].1);
-            self.path.push(b as u32);
-        }
+        let l0 = if let Some(e) = &self.euclid {
+            // Euclidean: a digital straight line to the nearest interface tile.
+            let limit = horizon_units(max_push) / UNIT;
+            match e.path(c, b0, rng, &mut self.path) {
+                Some(d2) if d2 <= limit * limit => (UNIT as f64 * f64::from(d2).sqrt()).round() as u32,
+                _ => return false,
+            }
+        } else {
+            let l0 = u32::from(self.dist[b0]);
+            if l0 > horizon_units(max_push) {
+                return false;
+            }
+            self.walk_down(c, b0, l0, rng);
+            l0
+        };
         let l = self.path.len() - 1;
         let target = self.path[l] as usize;
         for m in (2..=l).rev() {
@@ -484,9 +497,38 @@ impl Automaton {
         }
         counts.shifts += l;
         counts.path_length += u64::from(l0);
-        self.repair_after_fill(c, target);
+        match &mut self.euclid {
+            Some(e) => e.repair_after_fill(c, target),
+            None => self.repair_after_fill(c, target),
+        }
         self.built_for = Some((c.state.len(), c.pos.len()));
         true
+    }
+
+    /// The chamfer push path from `b0` at distance `l0` into `path`: down
+    /// the distance field, ties drawn uniformly (module docs).
+    fn walk_down(&mut self, c: &Colony, b0: usize, l0: u32, rng: &mut ChaCha8Rng) {
+        // Walk down the field: p_0 = mother, …, p_L = the free tile, each
+        // step to a neighbour whose distance plus the move's length is ours.
+        self.path.clear();
+        self.path.push(b0 as u32);
+        let (mut b, mut d) = (b0, l0);
+        while d > 0 {
+            let mut cand = [(0u32, 0u32); 10];
+            let mut nc = 0;
+            for_neighbours(c, b, self.diagonals, |y, w| {
+                // Finite distances only on occupied tiles and the interface (0).
+                let dy = u32::from(self.dist[y]);
+                if dy + w == d {
+                    cand[nc] = (y as u32, dy);
+                    nc += 1;
+                }
+            });
+            debug_assert!(nc > 0, "distance field out of date at tile {b}");
+            let pick = if nc > 1 { rng.random_range(0..nc as u32) as usize } else { 0 };
+            (b, d) = (cand[pick].0 as usize, cand[pick].1);
+            self.path.push(b as u32);
+        }
     }
 
     /// Keeps the field exact after the interface tile `t` became occupied

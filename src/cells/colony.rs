@@ -36,6 +36,9 @@ impl CellState {
     }
 }
 
+/// Directions of [`Colony::footprint_radii`].
+pub const ANISOTROPY_RAYS: usize = 32;
+
 /// No cell in a tile.
 pub const NO_CELL: u32 = u32::MAX;
 
@@ -147,6 +150,76 @@ impl Colony {
     pub fn column_height(&self, i: usize, j: usize) -> usize {
         let b = self.idx(i, j, 0);
         self.state[b..b + self.nz].iter().filter(|s| s.occupied()).count()
+    }
+
+    /// Radii of the footprint (the columns holding at least one cell) along
+    /// [`ANISOTROPY_RAYS`] directions `θ_q = 2πq/32` from the footprint's
+    /// centre of mass (length units): the occupancy (1 for a column with a
+    /// cell, 0 else) is interpolated bilinearly between column centres and
+    /// sampled every quarter tile along each ray; the radius is the
+    /// outermost crossing of ½, placed linearly between the two samples.
+    /// `None` for an empty footprint.
+    pub fn footprint_radii(&self) -> Option<[f64; ANISOTROPY_RAYS]> {
+        let (mut n, mut sx, mut sy) = (0usize, 0.0, 0.0);
+        for j in 0..self.ny {
+            for i in 0..self.nx {
+                if self.state[self.idx(i, j, 0)].occupied() {
+                    n += 1;
+                    sx += i as f64;
+                    sy += j as f64;
+                }
+            }
+        }
+        if n == 0 {
+            return None;
+        }
+        let (cx, cy) = (sx / n as f64, sy / n as f64);
+        // Occupancy of column (i, j), 0 outside the grid.
+        let occ = |i: i64, j: i64| {
+            let inside = i >= 0 && j >= 0 && (i as usize) < self.nx && (j as usize) < self.ny;
+            if inside && self.state[self.idx(i as usize, j as usize, 0)].occupied() { 1.0 } else { 0.0 }
+        };
+        let bilinear = |x: f64, y: f64| {
+            let (i, j) = (x.floor(), y.floor());
+            let (tx, ty) = (x - i, y - j);
+            let (i, j) = (i as i64, j as i64);
+            let a = occ(i, j) * (1.0 - tx) + occ(i + 1, j) * tx;
+            let b = occ(i, j + 1) * (1.0 - tx) + occ(i + 1, j + 1) * tx;
+            a * (1.0 - ty) + b * ty
+        };
+        let reach = ((self.nx * self.nx + self.ny * self.ny) as f64).sqrt() + 2.0;
+        let samples = (4.0 * reach).ceil() as usize;
+        let mut radii = [0.0; ANISOTROPY_RAYS];
+        for (q, r) in radii.iter_mut().enumerate() {
+            let th = std::f64::consts::TAU * q as f64 / ANISOTROPY_RAYS as f64;
+            let (ex, ey) = (th.cos(), th.sin());
+            let (mut prev, mut last) = (bilinear(cx, cy), 0.0);
+            for s in 1..=samples {
+                let d = 0.25 * s as f64;
+                let v = bilinear(cx + d * ex, cy + d * ey);
+                if prev >= 0.5 && v < 0.5 {
+                    last = d - 0.25 + 0.25 * (prev - 0.5) / (prev - v);
+                }
+                prev = v;
+            }
+            *r = last * self.a;
+        }
+        Some(radii)
+    }
+
+    /// `colony_anisotropy`: the RMS deviation of [`Colony::footprint_radii`]
+    /// from their mean, divided by the mean (0 for a disc; about 0.02 for a
+    /// regular octagon and 0.1 for a square, depending a little on how the
+    /// rays fall on the corners).
+    /// 0 for an empty footprint.
+    pub fn anisotropy(&self) -> f64 {
+        let Some(r) = self.footprint_radii() else { return 0.0 };
+        let n = r.len() as f64;
+        let mean = r.iter().sum::<f64>() / n;
+        if mean <= 0.0 {
+            return 0.0;
+        }
+        (r.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt() / mean
     }
 
     /// Sets the growth vector to zero (per tile and per cell).

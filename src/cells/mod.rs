@@ -42,6 +42,7 @@ pub mod bucket_queue;
 pub mod colony;
 pub mod diffusion;
 pub mod ensemble;
+pub mod euclid;
 pub mod growth;
 pub mod multigrid;
 pub mod params;
@@ -49,6 +50,8 @@ mod pipeline;
 mod rows;
 pub mod smoother;
 
+#[cfg(test)]
+mod roundness_tests;
 #[cfg(test)]
 mod tests;
 

@@ -156,9 +156,13 @@ pub struct CellsParams {
     /// cell has been shifted by, carried with it; a newborn starts from its
     /// mother's). Default `per_tile`. See [`GrowthVector`].
     pub growth_vector: GrowthVector,
-    /// Lattice moves of the push: `isotropic` (face and in-plane diagonal
-    /// moves, lengths 1 and √2) or `faces` (face moves only, L1 lengths).
-    /// Default `isotropic`. See [`PushPaths`].
+    /// How the push measures the distance to the interface: `isotropic`
+    /// (face and in-plane diagonal moves, chamfer lengths 1 and 7/5: a disc
+    /// grows into an octagon, anisotropy 0.024), `euclidean` (straight-line
+    /// distance to the nearest interface tile, the path a digital line:
+    /// round, anisotropy 0.004 at radius 100, but the division stage costs
+    /// several times the chamfer one) or `faces` (face moves only, L1
+    /// lengths: a diamond). Default `isotropic`. See [`PushPaths`].
     pub push_paths: PushPaths,
 }
 
@@ -170,14 +174,19 @@ pub struct CellsParams {
 /// along the diagonals: divisions inside a disc push towards the nearest
 /// rim point along the axes and the colony grows into a diamond. Adding the
 /// in-plane diagonals with the chamfer weights 5 and 7 (lengths 1 and 1.4)
-/// measures in-plane distances within −1.0/+7.7% of Euclidean, and the
-/// colony stays round.
+/// measures in-plane distances within −1.0/+7.7% of Euclidean; the colony
+/// stays convex but grows into a regular octagon (vertices on the axes and
+/// diagonals, `colony_anisotropy` ≈ 0.024 at radius 100). The Euclidean
+/// mode measures straight lines ([`super::euclid`]) and stays round (0.004).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PushPaths {
     /// Face and in-plane diagonal moves (10 neighbours), chamfer 5–7.
     #[default]
     Isotropic,
+    /// Euclidean distance to the nearest interface tile, the path a
+    /// digital straight line through the colony ([`super::euclid`]).
+    Euclidean,
     /// Face moves only (6 neighbours), unit lengths.
     Faces,
 }

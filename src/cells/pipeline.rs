@@ -395,6 +395,7 @@ impl CellsPipeline {
             ("cells", (alive + dead + necrotic) as f64),
             ("radius", radius),
             ("radius_max", rmax),
+            ("colony_anisotropy", self.colony.anisotropy()),
             ("thickness_mean", thickness),
             ("nutrient_residual", self.chem.report_n.residual),
             ("nutrient_cycles", self.chem.report_n.cycles as f64),

@@ -418,7 +418,7 @@ fn isotropic_pushes_keep_a_disc_round_face_moves_grow_a_diamond() {
 
 /// A colony of random column heights (0..=nz, a third of the columns
 /// capped) with random states, so the interior has long and tied paths.
-fn random_colony(nx: usize, ny: usize, nz: usize, rng: &mut ChaCha8Rng) -> Colony {
+pub(super) fn random_colony(nx: usize, ny: usize, nz: usize, rng: &mut ChaCha8Rng) -> Colony {
     use rand::Rng;
     let mut c = Colony::empty(nx, ny, nz, 1.0);
     for j in 0..ny {
@@ -690,25 +690,36 @@ fn growth_tensor_of_linear_fields_is_exact() {
 
 #[test]
 fn same_seed_same_colony_different_seed_differs() {
-    let mut p = CellsParams { nx: 32, ny: 32, nz: 8, nz_agar: 6, k_w: 0.01, ensemble: 6, ..CellsParams::default() };
-    p.inoculum.radius = 8.0;
-    let run = |seed: u64| {
-        let mut s = CellsPipeline::new(&p, seed).unwrap();
-        for _ in 0..3 {
-            s.step().unwrap();
-        }
-        s
-    };
-    let (a, b, c) = (run(4), run(4), run(5));
-    assert_eq!(a.colony(), b.colony());
-    let bits = |s: &CellsPipeline| -> Vec<u64> {
-        s.fields().iter().flat_map(|(_, f)| f.data.iter().map(|v| v.to_bits()).collect::<Vec<_>>()).collect()
-    };
-    assert_eq!(bits(&a), bits(&b));
-    assert_ne!(a.colony().state, c.colony().state);
-    // Thread count does not matter for the ensemble.
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| run(4));
-    assert_eq!(bits(&one), bits(&a));
+    for paths in [PushPaths::Isotropic, PushPaths::Euclidean] {
+        let mut p = CellsParams {
+            nx: 32,
+            ny: 32,
+            nz: 8,
+            nz_agar: 6,
+            k_w: 0.01,
+            ensemble: 6,
+            push_paths: paths,
+            ..CellsParams::default()
+        };
+        p.inoculum.radius = 8.0;
+        let run = |seed: u64| {
+            let mut s = CellsPipeline::new(&p, seed).unwrap();
+            for _ in 0..3 {
+                s.step().unwrap();
+            }
+            s
+        };
+        let (a, b, c) = (run(4), run(4), run(5));
+        assert_eq!(a.colony(), b.colony(), "{paths:?}");
+        let bits = |s: &CellsPipeline| -> Vec<u64> {
+            s.fields().iter().flat_map(|(_, f)| f.data.iter().map(|v| v.to_bits()).collect::<Vec<_>>()).collect()
+        };
+        assert_eq!(bits(&a), bits(&b), "{paths:?}");
+        assert_ne!(a.colony().state, c.colony().state, "{paths:?}");
+        // Thread count does not matter for the ensemble.
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| run(4));
+        assert_eq!(bits(&one), bits(&a), "{paths:?}");
+    }
 }
 
 #[test]

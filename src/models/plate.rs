@@ -256,6 +256,7 @@ impl Model for PlateModel {
                 Layout::plot("max |ξ|", &["max_abs_xi"]),
                 Layout::plot("dominant wavelength", &["dominant_wavelength_dx"]),
                 Layout::plot("radial wrinkles", &["wrinkles_r25", "wrinkles_r50", "wrinkles_r75", "wrinkles_r95"]),
+                Layout::plot("orientation order", &["radial_order_inner", "radial_order_outer"]),
                 Layout::plot("energy", &["energy_stretch", "energy_bend", "energy_substrate"]),
             ],
             images,

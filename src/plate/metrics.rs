@@ -1,6 +1,31 @@
 //! Pattern metrics of the deflection: amplitude, dominant wavelength from the
-//! radial power spectrum, radial wrinkle counts on circles, regional RMS
-//! heights, and the elastic energy whose gradient flow the model is.
+//! radial power spectrum, radial wrinkle counts on circles (raw, and above
+//! an amplitude threshold normalised by the dominant wavenumber), the
+//! orientation order of the wrinkles, regional RMS heights, and the elastic
+//! energy whose gradient flow the model is.
+//!
+//! # Orientation order
+//! Per annulus `r_in ≤ r < r_out` around a centre,
+//! `R = Σ [(∂_θξ/r)² − (∂_rξ)²] / Σ [(∂_θξ/r)² + (∂_rξ)²]` over the grid
+//! points of the annulus, `∂_rξ = ∇ξ·e_r` and `∂_θξ/r = ∇ξ·e_θ` with `∇ξ` by
+//! periodic central differences ([`radial_order`]). The ratio of sums is
+//! the mean of the per-point ratio weighted by `|∇ξ|²`, so flat parts of
+//! the annulus do not count. Radial wrinkles (`ξ` varying with `θ` only)
+//! give +1, rings (`ξ` varying with `r` only) −1, an isotropic labyrinth 0.
+//!
+//! # Normalised wrinkle counts
+//! On a circle of radius `r`, `ξ − mean` is followed with hysteresis: the
+//! sign flips when the value passes `±a` (a Schmitt trigger), so a crossing
+//! of zero counts only if the lobes on both sides reach `|ξ − mean| ≥ a`;
+//! the count is the number of flips / 2 ([`wrinkle_count_above`]). The
+//! threshold is `a = max(0.25 RMS(ξ − mean ξ) over the plate, 0.01 h)`
+//! ([`count_threshold`]). Divided by `r k` (`k` the dominant wavenumber; `r k`
+//! is the number of wavelengths around the circle) it is 1 for radial
+//! wrinkles at the dominant wavelength, at most `1/√2` for an isotropic
+//! labyrinth (the zero-crossing rate of a line through an isotropic field
+//! of wavenumber `k` is `k/(π√2)`, Rice 1944; the threshold drops the
+//! crossings between low lobes: 0.57–0.62 measured) and 0 for rings
+//! ([`normalised_wrinkles`]: the mean over four circles in an annulus).
 
 use rustfft::num_complex::Complex64;
 
@@ -108,6 +133,99 @@ pub fn wrinkle_count(xi: &Field2, centre: (f64, f64), r: f64) -> f64 {
         prev = v;
     }
     changes as f64 / 2.0
+}
+
+/// Orientation order `R` of `ξ` over the annulus `r_in ≤ r < r_out`
+/// (length units) around `centre` (grid units): module docs. 0 when `ξ` is
+/// flat there or the annulus holds no grid point.
+pub fn radial_order(xi: &Field2, centre: (f64, f64), r_in: f64, r_out: f64) -> f64 {
+    let (nx, ny) = (xi.nx, xi.ny);
+    let (lo, hi) = (r_in / xi.dx, r_out / xi.dx);
+    let (mut num, mut den) = (0.0, 0.0);
+    // Only the rows and columns that can meet the annulus.
+    let j0 = (centre.1 - hi).floor().max(0.0) as usize;
+    let j1 = ((centre.1 + hi).ceil().max(0.0) as usize).min(ny.saturating_sub(1));
+    let i0 = (centre.0 - hi).floor().max(0.0) as usize;
+    let i1 = ((centre.0 + hi).ceil().max(0.0) as usize).min(nx.saturating_sub(1));
+    for j in j0..=j1 {
+        let y = j as f64 - centre.1;
+        let (jm, jp) = ((j + ny - 1) % ny, (j + 1) % ny);
+        for i in i0..=i1 {
+            let x = i as f64 - centre.0;
+            let r = (x * x + y * y).sqrt();
+            if r < lo || r >= hi || r == 0.0 {
+                continue;
+            }
+            let (im, ip) = ((i + nx - 1) % nx, (i + 1) % nx);
+            // Central differences (the common factor 1/2dx cancels in R).
+            let gx = xi.get(ip, j) - xi.get(im, j);
+            let gy = xi.get(i, jp) - xi.get(i, jm);
+            let (er, et) = ((x * gx + y * gy) / r, (x * gy - y * gx) / r);
+            num += et * et - er * er;
+            den += et * et + er * er;
+        }
+    }
+    if den > 0.0 { num / den } else { 0.0 }
+}
+
+/// Amplitude threshold of the normalised counts: `max(0.25 RMS(ξ − mean ξ),
+/// 0.01 h)` over the whole plate, `h` the film thickness (module docs).
+pub fn count_threshold(xi: &Field2, h: f64) -> f64 {
+    let n = xi.data.len().max(1) as f64;
+    let mean = xi.data.iter().sum::<f64>() / n;
+    let var = xi.data.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+    (0.25 * var.sqrt()).max(0.01 * h)
+}
+
+/// Wrinkles on the circle of radius `r` (length units) around `centre`
+/// (grid units) whose lobes reach `threshold`: flips of a Schmitt trigger
+/// on `ξ − mean` at `±threshold` along the circle, / 2 (module docs). The
+/// circle is sampled as in [`wrinkle_count`]; 0 when no sample reaches the
+/// threshold.
+pub fn wrinkle_count_above(xi: &Field2, centre: (f64, f64), r: f64, threshold: f64) -> f64 {
+    let rg = r / xi.dx;
+    let m = ((16.0 * std::f64::consts::PI * rg).ceil() as usize).max(64);
+    let at = |t: usize| {
+        let th = 2.0 * std::f64::consts::PI * t as f64 / m as f64;
+        sample(xi, centre.0 + rg * th.cos(), centre.1 + rg * th.sin())
+    };
+    let mean = (0..m).map(at).sum::<f64>() / m as f64;
+    // The state at the start is the last one the trigger held going round.
+    let state_of = |v: f64| {
+        if v >= threshold {
+            1
+        } else if v <= -threshold {
+            -1
+        } else {
+            0
+        }
+    };
+    let Some(mut state) = (0..m).rev().map(|t| state_of(at(t) - mean)).find(|&s| s != 0) else { return 0.0 };
+    let mut flips = 0usize;
+    for t in 0..m {
+        let s = state_of(at(t) - mean);
+        if s != 0 && s != state {
+            flips += 1;
+            state = s;
+        }
+    }
+    flips as f64 / 2.0
+}
+
+/// Normalised wrinkle count of the annulus `r_in ≤ r ≤ r_out`: the mean of
+/// [`wrinkle_count_above`]` / (r k)` on four circles at the annulus's
+/// quarter midpoints, `k` the dominant wavenumber (module docs). NaN
+/// without a wavenumber or for an empty annulus.
+pub fn normalised_wrinkles(xi: &Field2, centre: (f64, f64), r_in: f64, r_out: f64, k: f64, threshold: f64) -> f64 {
+    if !(k > 0.0) || !(r_out > r_in) {
+        return f64::NAN;
+    }
+    let mut s = 0.0;
+    for q in 0..4 {
+        let r = r_in + (q as f64 + 0.5) * (r_out - r_in) / 4.0;
+        s += wrinkle_count_above(xi, centre, r, threshold) / (r * k);
+    }
+    s / 4.0
 }
 
 /// RMS of `ξ` over the cells where `weight > 0.5`; 0 for an empty region.

@@ -39,6 +39,8 @@ pub mod residual;
 pub mod spectral_step;
 
 #[cfg(test)]
+mod order_tests;
+#[cfg(test)]
 mod reference;
 #[cfg(test)]
 mod tests;
@@ -383,6 +385,23 @@ impl PlatePipeline {
         radii.iter().map(|&r| metrics::wrinkle_count(&self.state.xi, (c, c), r)).collect()
     }
 
+    /// Orientation order and normalised wrinkle counts over the inner
+    /// (`0 … R/2`) and outer (`R/2 … R`) annuli around the grid centre, `R`
+    /// the pattern radius of the `wrinkles_r*` counts
+    /// ([`metrics::radial_order`], [`metrics::normalised_wrinkles`]).
+    pub fn orientation_order(&self) -> OrientationOrder {
+        let c = 0.5 * self.params.n as f64;
+        let (xi, r) = (&self.state.xi, self.pattern_radius);
+        let k = metrics::dominant_wavenumber(&self.state.xi_hat, self.params.n, self.params.dx).unwrap_or(f64::NAN);
+        let a = metrics::count_threshold(xi, self.params.thickness);
+        OrientationOrder {
+            inner: metrics::radial_order(xi, (c, c), 0.0, 0.5 * r),
+            outer: metrics::radial_order(xi, (c, c), 0.5 * r, r),
+            wrinkles_inner: metrics::normalised_wrinkles(xi, (c, c), 0.0, 0.5 * r, k, a),
+            wrinkles_outer: metrics::normalised_wrinkles(xi, (c, c), 0.5 * r, r, k, a),
+        }
+    }
+
     /// RMS deflection of the current state, from the spectrum (current
     /// even after lean steps; no transform).
     pub fn rms_deflection(&self) -> f64 {
@@ -413,6 +432,7 @@ impl PlatePipeline {
         let lambda = self.dominant_wavelength().unwrap_or(f64::NAN);
         let r = self.pattern_radius;
         let counts = self.radial_wrinkle_counts(&[0.25 * r, 0.5 * r, 0.75 * r, 0.95 * r]);
+        let order = self.orientation_order();
         let e = self.energy();
         let (core, corona) = self.core_corona_rms();
         let d = &self.solver.derived;
@@ -429,6 +449,10 @@ impl PlatePipeline {
             ("wrinkles_r50", counts[1]),
             ("wrinkles_r75", counts[2]),
             ("wrinkles_r95", counts[3]),
+            ("radial_order_inner", order.inner),
+            ("radial_order_outer", order.outer),
+            ("wrinkles_norm_inner", order.wrinkles_inner),
+            ("wrinkles_norm_outer", order.wrinkles_outer),
             ("energy", e.total()),
             ("energy_stretch", e.stretch),
             ("energy_bend", e.bend),
@@ -469,6 +493,19 @@ impl PlatePipeline {
     pub fn surface_mesh(&self, stride: usize, z_scale: f64) -> SurfaceMesh {
         mesh::surface_mesh(&self.state.xi, stride, z_scale)
     }
+}
+
+/// Orientation order of the wrinkles per annulus ([`PlatePipeline::orientation_order`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrientationOrder {
+    /// `R` over `0 … R_p/2` (+1 radial, −1 rings, 0 isotropic).
+    pub inner: f64,
+    /// `R` over `R_p/2 … R_p`.
+    pub outer: f64,
+    /// Normalised wrinkle count over `0 … R_p/2` (1 radial, 1/√2 isotropic, 0 rings).
+    pub wrinkles_inner: f64,
+    /// Normalised wrinkle count over `R_p/2 … R_p`.
+    pub wrinkles_outer: f64,
 }
 
 fn check_residual(r: &ResidualStrain, n: usize) -> Result<(), PlateError> {

@@ -100,7 +100,7 @@ fn check_euclid_field(c: &Colony, aut: &Automaton, horizon: usize) -> Result<(),
         let (i, j, k) = c.coords(b);
         (i as i64, j as i64, k as i64)
     };
-    let supported = |b: usize| !c.state[b].occupied() && (b % c.nz == 0 || c.state[b - 1].occupied());
+    let supported = |b: usize| !c.state[b].occupied() && (b.is_multiple_of(c.nz) || c.state[b - 1].occupied());
     for b in 0..c.state.len() {
         if supported(b) {
             if src[b] != b as u32 || d2[b] != 0 {
@@ -134,7 +134,7 @@ fn nearest_interface_d2(c: &Colony, b: usize) -> i64 {
     let (bi, bj, bk) = c.coords(b);
     let mut best = i64::MAX;
     for z in 0..c.state.len() {
-        if !c.state[z].occupied() && (z % c.nz == 0 || c.state[z - 1].occupied()) {
+        if !c.state[z].occupied() && (z.is_multiple_of(c.nz) || c.state[z - 1].occupied()) {
             let (i, j, k) = c.coords(z);
             let d = (i as i64 - bi as i64).pow(2) + (j as i64 - bj as i64).pow(2) + (k as i64 - bk as i64).pow(2);
             best = best.min(d);

@@ -39,10 +39,22 @@
 //! but the bullet writes `f^(k+1) = G^(k)` with `f^(k)` on both sides,
 //! literally a Jacobi sweep. Both are implemented ([`Sweep`]); the
 //! [`super::denoise`] entry uses Gauss–Seidel, as the text says. Both have
-//! the same fixed point (the minimiser of `E`), but the Jacobi reading does
-//! not always reach it: with λ ≥ 2μ (G–O's λ = 2μ included) it can settle
-//! into a persistent oscillation (test `literal_jacobi_reading_oscillates`).
-//! Gauss–Seidel converged in every case tried.
+//! the same fixed point (the minimiser of `E`), but the Jacobi reading is
+//! unstable for λ > μ/2 (so at G–O's λ = 2μ). Where the shrinkage returns
+//! `d = 0` (the flat parts of the minimiser), one outer iteration is
+//! linear in `(f, β)`, `β_j = b_j − b_{j−1}`. For the mode `e^{iθj}`, with
+//! `r = λ/(μ+2λ)`, `c = cos θ` and `s = 2 − 2c`, its matrix is
+//! `[[2rc, r], [−2rcs, 1 − rs]]`, with characteristic polynomial
+//! `x² − (1 + 2rc − rs) x + 2rc`. Its value at `x = −1`, `2 + 6rc − 2r`, is
+//! negative for the checkerboard mode (`c = −1`) when `r > 1/4`, i.e.
+//! `λ > μ/2`: there is then an eigenvalue below −1. (Where
+//! `|b + ∇f| > 1/λ`, `b` is frozen and `f` contracts by `2r < 1`.) On
+//! random vectors the Jacobi reading converges below μ/2 and oscillates
+//! for good from 0.55μ–0.7μ on, depending on the vector: a finite flat run
+//! has a slightly higher threshold than the infinite chain (test
+//! `literal_jacobi_reading_oscillates_above_half_mu`). A hand-picked vector
+//! with short flat runs can still converge above it, as the fixture `G`
+//! does at λ = μ. Gauss–Seidel converged in every case tried.
 
 use super::energy::{gap_error_bound, rof_dual_energy, rof_energy};
 use super::shrink::shrink;
@@ -289,7 +301,8 @@ mod tests {
 
     /// The paper's iteration converges to the exact minimiser: Gauss–Seidel
     /// (the text) for λ = 2μ and λ = μ/2, Jacobi (the bullet read literally)
-    /// for λ = μ/2 and λ = μ (see `literal_jacobi_reading_oscillates`).
+    /// for λ = μ/2 and, on this hand-picked vector, λ = μ (on random vectors
+    /// it fails above μ/2, see `literal_jacobi_reading_oscillates_above_half_mu`).
     /// Tolerance 1e-9: the iteration is stopped at an RMS change of 1e-13.
     #[test]
     fn paper_iteration_reaches_the_exact_minimiser() {
@@ -321,27 +334,57 @@ mod tests {
     }
 
     /// A finding, not a wish: read literally as a Jacobi sweep, the bullet
-    /// algorithm does not converge for λ ≥ 2μ (G–O's recommended λ = 2μ) on
-    /// this vector: it settles into a cycle with a constant RMS change of
-    /// order 1e-2, far from the minimiser, while Gauss–Seidel converges.
+    /// algorithm has the threshold λ = μ/2 of the linearised iteration
+    /// (module docs). On random vectors (64 entries uniform in [−1, 1], μ =
+    /// 2, six seeds) it converges to the minimiser at λ = 0.3μ, 0.45μ and
+    /// 0.48μ and settles into a cycle with an RMS change that does not
+    /// decay at λ = 0.7μ, μ and 2μ (G–O's λ = 2μ), while Gauss–Seidel
+    /// converges at every λ. Between μ/2 and 0.7μ the outcome depends on the
+    /// vector (a scan: the first failure at 0.55μ to 0.7μ by seed), since
+    /// the flat runs of the minimiser are finite and a finite run's
+    /// threshold lies a little above the infinite chain's μ/2. The
+    /// reference is the Gauss–Seidel solution, certified by its duality-gap
+    /// bound.
     #[test]
-    fn literal_jacobi_reading_oscillates() {
-        let exact = exact_rof1d(&G, MU);
-        let p = TvParams {
-            method: TvMethod::Paper1d,
-            mu: MU,
-            lambda: 2.0 * MU,
-            tol: 1e-13,
-            max_iter: 20_000,
-            inner_sweeps: 1,
+    fn literal_jacobi_reading_oscillates_above_half_mu() {
+        use rand::{Rng, SeedableRng};
+        let run = |g: &[f64], sweep: Sweep, lambda: f64, max_iter: usize| {
+            let p = TvParams { method: TvMethod::Paper1d, mu: MU, lambda, tol: 1e-13, max_iter, inner_sweeps: 1 };
+            let mut changes = Vec::new();
+            let mut f = vec![0.0; g.len()];
+            let report = Rof1d::default().solve(g, sweep, &p, &mut f, &mut |it| changes.push(it.change));
+            (f, report, changes)
         };
-        let mut changes = Vec::new();
-        let mut f = vec![0.0; G.len()];
-        let report = Rof1d::default().solve(&G, Sweep::Jacobi, &p, &mut f, &mut |it| changes.push(it.change));
-        assert!(!report.converged);
-        let tail = &changes[changes.len() - 100..];
-        assert!(tail.iter().all(|&c| c > 1e-3), "the change does not decay: {:?}", &tail[..4]);
-        assert!(rms_of(&f, &exact) > 1e-3);
+        for seed in 0..6 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let g: Vec<f64> = (0..64).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let (exact, rep, _) = run(&g, Sweep::GaussSeidel, 2.0 * MU, 1_000_000);
+            let bound = rep.error_bound.unwrap();
+            assert!(rep.converged && bound < 1e-6, "seed {seed}: reference {rep:?}");
+            for factor in [0.3, 0.45, 0.48, 0.7, 1.0, 2.0] {
+                let lambda = factor * MU;
+                let (gs, rep_gs, _) = run(&g, Sweep::GaussSeidel, lambda, 1_000_000);
+                assert!(rep_gs.converged && rms_of(&gs, &exact) < 1e-6, "seed {seed}, λ = {factor}μ, Gauss–Seidel");
+                let (f, rep, changes) = run(&g, Sweep::Jacobi, lambda, 100_000);
+                let err = rms_of(&f, &exact);
+                eprintln!(
+                    "seed {seed}, λ = {factor}μ: Jacobi {} iterations, converged {}, RMS error {err:.1e}, last change {:.1e}",
+                    rep.iterations, rep.converged, rep.final_change
+                );
+                if factor < 0.5 {
+                    assert!(rep.converged && err < 1e-6, "seed {seed}, λ = {factor}μ: {rep:?}, error {err:e}");
+                } else {
+                    assert!(!rep.converged, "seed {seed}, λ = {factor}μ: {rep:?}");
+                    let tail = &changes[changes.len() - 100..];
+                    assert!(
+                        tail.iter().all(|&c| c > 1e-6),
+                        "seed {seed}, λ = {factor}μ: the change decays {:?}",
+                        &tail[..4]
+                    );
+                    assert!(err > 1e-4, "seed {seed}, λ = {factor}μ: error {err:e}");
+                }
+            }
+        }
     }
 
     /// Paper_1d on one row equals the 2D solvers on a 1×M field (same functional).

@@ -18,8 +18,12 @@ pub struct CellsModel {
     /// The automaton (public for tests and studies).
     pub cells: CellsPipeline,
     tv: Option<TvParams>,
-    /// The TV-filtered ε⁰ components (xx, xy, yy) and the last report.
-    filtered: Option<([Field2; 3], TvReport)>,
+    /// The factor the strain is multiplied by before anyone uses it (the
+    /// plate's `coupling.strain_scale`; 1 alone). The TV filter's μ, λ and
+    /// tol refer to the scaled strain (see [`Self::set_strain_scale`]).
+    strain_scale: f64,
+    /// The TV-filtered ε⁰ components (xx, xy, yy), each with its report.
+    filtered: Option<([Field2; 3], [TvReport; 3])>,
     cycles: (f64, u64),
     /// The ε⁰ colour range, fixed at the first frame with a strain.
     range: Option<f64>,
@@ -47,9 +51,23 @@ impl CellsModel {
         params.step_time = p.dt;
         let cells = CellsPipeline::new(&params, p.seed).map_err(|e| BuildError::Setup(e.to_string()))?;
         let tv = scene.has(Effect::Denoise).then(|| p.denoise.unwrap_or_default());
-        let mut m = Self { cells, tv, filtered: None, cycles: (0.0, 0), range: None };
+        let mut m = Self { cells, tv, strain_scale: 1.0, filtered: None, cycles: (0.0, 0), range: None };
         m.filter().map_err(|e| BuildError::Setup(e.message))?;
         Ok(m)
+    }
+
+    /// Sets the factor `s` the strain's user multiplies it by (the coupled
+    /// plate's `coupling.strain_scale`) and filters again. ROF is not scale
+    /// invariant: minimising `TV(f) + μ/2 ‖f − s g‖²` gives `s · f*` where
+    /// `f*` minimises `TV(f) + sμ/2 ‖f − g‖²`. The filter's `μ`, `λ` and
+    /// `tol` are therefore taken to refer to the scaled strain `s g` (the
+    /// strain the film sees), and the unscaled field is filtered with `sμ`,
+    /// `sλ` and `tol/s`: [`Self::strain`] stays in the automaton's units,
+    /// and `s ·` [`Self::strain`] is the filter of `s g` with the given
+    /// parameters.
+    pub fn set_strain_scale(&mut self, s: f64) -> Result<(), SimError> {
+        self.strain_scale = s;
+        self.filter()
     }
 
     /// The strain the plate would see: the ensemble average when enabled,
@@ -74,9 +92,20 @@ impl CellsModel {
 
     fn filter(&mut self) -> Result<(), SimError> {
         let Some(tv) = self.tv else { return Ok(()) };
+        // μ, λ, tol given for the scaled strain (see `set_strain_scale`);
+        // a zero scale leaves nothing to filter but is filtered as 1.
+        let s = if self.strain_scale != 0.0 { self.strain_scale.abs() } else { 1.0 };
+        let tv = TvParams { mu: tv.mu * s, lambda: tv.lambda * s, tol: tv.tol / s, ..tv };
+        if let Err(e) = tv.validate() {
+            return Err(SimError {
+                message: format!("denoise.{} scaled by coupling.strain_scale = {}: {e}", e.key, self.strain_scale),
+                place: "denoise stage".into(),
+                hint: Some("μ and λ are multiplied, tol divided by |strain_scale|".into()),
+            });
+        }
         let src = self.strain_source();
         let mut out = Vec::with_capacity(3);
-        let mut last = None;
+        let mut reports = Vec::with_capacity(3);
         for f in src {
             let (g, r) = denoise(f, &tv).map_err(|e| SimError {
                 message: e.to_string(),
@@ -84,12 +113,17 @@ impl CellsModel {
                 hint: Some("check the [denoise] parameters".into()),
             })?;
             out.push(g);
-            last = Some(r);
+            reports.push(r);
         }
-        if let (Ok(f), Some(r)) = (<[Field2; 3]>::try_from(out), last) {
+        if let (Ok(f), Ok(r)) = (<[Field2; 3]>::try_from(out), <[TvReport; 3]>::try_from(reports)) {
             self.filtered = Some((f, r));
         }
         Ok(())
+    }
+
+    /// The TV reports of the last filter, one per component (xx, xy, yy).
+    pub fn tv_reports(&self) -> Option<&[TvReport; 3]> {
+        self.filtered.as_ref().map(|(_, r)| r)
     }
 
     /// A symmetric colour range for ε⁰, fixed for the run at the first frame
@@ -172,9 +206,13 @@ impl Model for CellsModel {
 
     fn metrics(&mut self) -> Vec<(&'static str, f64)> {
         let mut m = self.cells.metrics();
-        if let Some((_, rep)) = &self.filtered {
-            m.push(("tv_iterations", rep.iterations as f64));
-            m.push(("tv_final_change", rep.final_change));
+        if let Some((_, reps)) = &self.filtered {
+            // The worst component: most iterations, largest last change.
+            let it = reps.iter().map(|r| r.iterations).max().unwrap_or(0);
+            // In the units of `tol`: the scaled strain's.
+            let change = reps.iter().fold(0.0f64, |a, r| a.max(r.final_change)) * self.strain_scale.abs();
+            m.push(("tv_iterations", it as f64));
+            m.push(("tv_final_change", change));
         }
         m
     }
@@ -222,9 +260,16 @@ impl Model for CellsModel {
         m.insert("diffusion_cycles_per_step".into(), json!(per_step));
         let (a, b) = self.strain()[0].min_max();
         m.insert("eps0_xx_range".into(), json!([a, b]));
-        if let Some((_, r)) = &self.filtered {
-            m.insert("tv_iterations".into(), json!(r.iterations));
-            m.insert("tv_converged".into(), json!(r.converged));
+        if let Some((_, reps)) = &self.filtered {
+            // `tv_converged`: every component; `tv_iterations`: the most;
+            // then each component's report.
+            m.insert("tv_iterations".into(), json!(reps.iter().map(|r| r.iterations).max().unwrap_or(0)));
+            m.insert("tv_converged".into(), json!(reps.iter().all(|r| r.converged)));
+            for (c, r) in STRAIN_NAMES.iter().zip(reps) {
+                m.insert(format!("tv_iterations_{c}"), json!(r.iterations));
+                m.insert(format!("tv_converged_{c}"), json!(r.converged));
+                m.insert(format!("tv_final_change_{c}"), json!(r.final_change * self.strain_scale.abs()));
+            }
         }
         m
     }

@@ -84,7 +84,11 @@ impl PlateModel {
         let mut params = p.plate.clone().ok_or_else(|| BuildError::Setup("no [plate] table".into()))?;
         params.dt = p.dt;
         let coupling = p.coupling.unwrap_or_default();
-        let cells = if scene.has(Effect::Cells) { Some(CellsModel::build(scene)?) } else { None };
+        let mut cells = if scene.has(Effect::Cells) { Some(CellsModel::build(scene)?) } else { None };
+        if let Some(c) = &mut cells {
+            // The TV filter's μ refers to the strain the film sees.
+            c.set_strain_scale(coupling.strain_scale).map_err(|e| BuildError::Setup(e.message))?;
+        }
         let spec = p.residual.clone().unwrap_or(ResidualStrainSpec::None);
         let plate = PlatePipeline::new(&params, spec, p.seed).map_err(|e| BuildError::Setup(e.to_string()))?;
         let mut m = Self { plate, cells, coupling, steps: 0, dx: params.dx, ranges: [0.0; 6] };
@@ -99,25 +103,36 @@ impl PlateModel {
     }
 
     /// Hands the automaton's smoothed ε⁰ and footprint to the film. The
-    /// strain is kept only on the footprint: the TV filter runs over the
-    /// whole grid and spreads ε⁰ a few tiles past the colony's edge, where
-    /// the film is `outside_ratio` times softer, and a compressed soft film
-    /// buckles at the grid scale (k_m² = σh/2D grows as D falls).
+    /// strain is kept only on the footprint (times its mask, which has a
+    /// `tanh` edge of width `coupling.footprint_width`): the TV filter runs
+    /// over the whole grid and spreads ε⁰ a few tiles past the colony's
+    /// edge, where the film is `outside_ratio` times softer, and a
+    /// compressed soft film buckles at the grid scale (k_m² = σh/2D grows
+    /// as D falls).
     fn couple(&mut self) -> Result<(), SimError> {
         let Some(c) = &self.cells else { return Ok(()) };
         let s = self.coupling.strain_scale;
         let height = c.cells.fields().into_iter().find(|(k, _)| *k == "height").map(|(_, f)| f.clone());
-        let on = |k: usize| height.as_ref().is_none_or(|h| h.data[k] > 0.0);
+        // The footprint (tiles with material), sharp or with a tanh edge.
+        let mask = height.map(|h| {
+            let inside: Vec<bool> = h.data.iter().map(|v| *v > 0.0).collect();
+            crate::plate::film::smooth_footprint(&inside, h.nx, h.dx, self.coupling.footprint_width)
+        });
+        let weight = |k: usize| mask.as_ref().map_or(1.0, |m| m.data[k]);
         let scaled = |f: &Field2| Field2 {
-            data: f.data.iter().enumerate().map(|(k, v)| if on(k) { s * v } else { 0.0 }).collect(),
+            data: f
+                .data
+                .iter()
+                .enumerate()
+                .map(|(k, v)| if weight(k) > 0.0 { s * v * weight(k) } else { 0.0 })
+                .collect(),
             ..f.clone()
         };
         let [xx, xy, yy] = c.strain();
         let r = ResidualStrain { xx: scaled(xx), yy: scaled(yy), xy: scaled(xy) };
         self.plate.set_residual_strain(r).map_err(sim_error)?;
-        if let Some(h) = height {
-            let mask = Field2 { data: h.data.iter().map(|v| if *v > 0.0 { 1.0 } else { 0.0 }).collect(), ..h };
-            self.plate.set_mask(&mask).map_err(sim_error)?;
+        if let Some(m) = &mask {
+            self.plate.set_mask(m).map_err(sim_error)?;
         }
         Ok(())
     }
@@ -361,6 +376,52 @@ mod tests {
                 Some(r0) => assert_eq!(r0, &ranges, "ranges fixed for the run"),
             }
         }
+    }
+
+    /// ROF is not scale invariant (`filter(s g; μ) = s filter(g; sμ)`): the
+    /// coupled scene's `[denoise]` parameters refer to the strain the film
+    /// sees, so the film's ε⁰ is the filter, with the preset's μ, λ and
+    /// tol, of `strain_scale ×` the automaton's strain; and every
+    /// component's report is kept (`tv_converged` is all three).
+    #[test]
+    fn coupled_tv_filter_acts_on_the_scaled_strain_and_reports_every_component() {
+        use crate::denoise::denoise;
+        let sets = [
+            "plate.n=32",
+            "cells.nx=32",
+            "cells.ny=32",
+            "plate.layout={ kind = \"disc\", radius = 14.0, edge = 3.0 }",
+            "cells.inoculum.radius=6.0",
+            "coupling.plate_steps=2",
+        ];
+        let spec = crate::preset::load("wrinkles_growth", &sets.map(String::from)).unwrap();
+        let tv = spec.preset.denoise.unwrap();
+        let mut m = PlateModel::build(&spec).unwrap();
+        for _ in 0..6 {
+            m.step().unwrap();
+        }
+        let s = m.coupling.strain_scale;
+        assert!(s != 1.0, "the preset scales the strain");
+        let c = m.cells.as_ref().unwrap();
+        for (k, (src, got)) in c.strain_source().iter().zip(c.strain()).enumerate() {
+            let scaled = Field2 { data: src.data.iter().map(|v| s * v).collect(), ..(*src).clone() };
+            let (want, rep) = denoise(&scaled, &tv).unwrap();
+            let scale = want.data.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let err = want.data.iter().zip(&got.data).fold(0.0f64, |a, (w, g)| a.max((w - s * g).abs()));
+            assert!(scale > 0.0 && err <= 1e-9 * scale, "component {k}: {err:e} (scale {scale:e})");
+            assert_eq!(rep.iterations, c.tv_reports().unwrap()[k].iterations, "component {k}");
+            // Filtering first and scaling after (the old order) differs.
+            let (old, _) = denoise(src, &tv).unwrap();
+            let d = want.data.iter().zip(&old.data).fold(0.0f64, |a, (w, o)| a.max((w - s * o).abs()));
+            assert!(d > 1e-3 * scale, "component {k}: the order matters ({d:e})");
+        }
+        let mut cm = m.cells.take().unwrap();
+        let sum = cm.summary();
+        let all = ["xx", "xy", "yy"].iter().all(|c| sum[&format!("tv_converged_{c}")].as_bool().unwrap());
+        assert_eq!(sum["tv_converged"].as_bool().unwrap(), all);
+        let its: Vec<u64> =
+            ["xx", "xy", "yy"].iter().map(|c| sum[&format!("tv_iterations_{c}")].as_u64().unwrap()).collect();
+        assert_eq!(sum["tv_iterations"].as_u64().unwrap(), *its.iter().max().unwrap());
     }
 
     /// The coupled scene: ε⁰ grows with the colony, and the strain and

@@ -149,9 +149,16 @@ pub fn core_corona(material: &Material) -> (Vec<bool>, Vec<bool>) {
 pub struct Energy {
     /// Film stretching, `h/2 ∫ σ:ε`.
     pub stretch: f64,
-    /// Bending, `½ ∫ D (Δξ − C_M)²` (the Gaussian-curvature term integrates
-    /// to zero for uniform `D` on a periodic cell and is omitted).
+    /// Bending, the Kirchhoff energy `½ ∫ D [(Δξ − C_M)² − 2(1−ν)(ξ_xx ξ_yy −
+    /// ξ_xy²)]` (= `−½ ∫ M:∇∇ξ` without `C_M`), whose variation is the
+    /// scheme's bending operator `−∂_αβ M_αβ` (eq. `plategrowth1bis`). Its
+    /// Gaussian-curvature part is [`Self::bend_gauss`]; it integrates to zero
+    /// for a uniform `D` on a periodic cell (there the spectral operator is
+    /// `D|k|⁴` and the term is not formed).
     pub bend: f64,
+    /// The Gaussian-curvature part of [`Self::bend`], `−(1−ν) ∫ D (ξ_xx ξ_yy
+    /// − ξ_xy²)` (0 for a uniform `D`).
+    pub bend_gauss: f64,
     /// Thin-layer substrate, `½ ∫ K ξ² + (μ_v/h_v) |u|²`.
     pub substrate: f64,
 }
@@ -167,7 +174,12 @@ impl Energy {
 /// `ξ_t = −(C h_v/η_v) δU/δξ`, `u_t = −(h_v/η_v) δU/δu`.
 /// `has_lap` selects the real-space bending integral over `derived.lap`
 /// (needed for a variable `D` or a growth moment); otherwise Parseval on `ξ̂`.
-pub fn energy(p: &PlateParams, st: &PlateState, mat: &Material, d: &Derived, has_lap: bool) -> Energy {
+/// With the bending remainder (`gauss`: a variable `D`) the Gaussian term
+/// is summed over `derived.gauss`, formed from the same spectral second
+/// derivatives as the moments, so that the discrete energy's gradient is
+/// exactly the discrete operator: `½ Σ D [ν (tr κ)² + (1−ν) κ:κ]` with
+/// `κ = ∇∇ξ` spectral, which is `½ Σ D [(tr κ)² − 2(1−ν) det κ]`.
+pub fn energy(p: &PlateParams, st: &PlateState, mat: &Material, d: &Derived, has_lap: bool, gauss: bool) -> Energy {
     let n = p.n;
     let area = p.dx * p.dx;
     let mut stretch = 0.0;
@@ -197,16 +209,23 @@ pub fn energy(p: &PlateParams, st: &PlateState, mat: &Material, d: &Derived, has
     let nn = (n * n) as f64;
     u2 /= nn;
     lap2 /= nn;
+    let mut bend_gauss = 0.0;
+    if gauss {
+        for k in 0..n * n {
+            bend_gauss += p.d_of(mat.young.data[k]) * d.gauss.data[k];
+        }
+        bend_gauss *= -(1.0 - p.poisson) * area;
+    }
     let bend = if has_lap {
         let mut b = 0.0;
         for k in 0..n * n {
             let cm = mat.moment.as_ref().map_or(0.0, |m| m.data[k]);
             b += p.d_of(mat.young.data[k]) * (d.lap.data[k] - cm).powi(2);
         }
-        0.5 * b * area
+        0.5 * b * area + bend_gauss
     } else {
         0.5 * p.d_of(mat.young.data[0]) * lap2 * area
     };
     let substrate = 0.5 * (kf * xi2 + p.sub_modulus / p.sub_thickness * u2) * area;
-    Energy { stretch, bend, substrate }
+    Energy { stretch, bend, bend_gauss, substrate }
 }

@@ -397,7 +397,8 @@ impl PlatePipeline {
 
     /// Elastic energy of the current state.
     pub fn energy(&self) -> Energy {
-        metrics::energy(&self.params, &self.state, &self.material, &self.solver.derived, self.solver.needs_lap())
+        let s = &self.solver;
+        metrics::energy(&self.params, &self.state, &self.material, &s.derived, s.needs_lap(), s.bending())
     }
 
     /// RMS deflection over the hard core and over the soft corona (0 when a

@@ -149,8 +149,14 @@ pub struct Derived {
     pub syy: Field2,
     /// `σ_xy`.
     pub sxy: Field2,
-    /// `Δξ` (kept up to date only for a variable-`D` film).
+    /// `Δξ` (kept up to date only for a variable-`D` film or a growth
+    /// moment).
     pub lap: Field2,
+    /// `ξ_xx ξ_yy − ξ_xy²` (the Hessian's determinant, from the same
+    /// spectral derivatives as the bending moments; kept up to date only
+    /// for a variable-`D` film, for the Gaussian-curvature term of the
+    /// bending energy, see [`super::metrics::energy`]).
+    pub gauss: Field2,
 }
 
 /// Synthesised fields of the column pass (work-buffer slot).
@@ -250,6 +256,9 @@ struct RowFields<'a> {
     sxy: &'a mut [f64],
     /// Empty when `Δξ` is not kept.
     lap: &'a mut [f64],
+    /// `ξ_xx ξ_yy − ξ_xy²`; empty when not kept (kept with the bending
+    /// remainder on storing steps).
+    gauss: &'a mut [f64],
 }
 
 /// `s.split_at_mut(at)`, with an empty slice splitting into two empty ones.
@@ -272,11 +281,12 @@ impl RowSplit for RowFields<'_> {
         let (syy0, syy1) = cut(self.syy, k);
         let (sxy0, sxy1) = cut(self.sxy, k);
         let (lap0, lap1) = cut(self.lap, k);
+        let (gauss0, gauss1) = cut(self.gauss, k);
         let (n, rows) = (self.n, self.rows);
         #[rustfmt::skip]
         let halves = (
-            RowFields { n, rows: at, xi: xi0, exx: exx0, eyy: eyy0, exy: exy0, sxx: sxx0, syy: syy0, sxy: sxy0, lap: lap0 },
-            RowFields { n, rows: rows - at, xi: xi1, exx: exx1, eyy: eyy1, exy: exy1, sxx: sxx1, syy: syy1, sxy: sxy1, lap: lap1 },
+            RowFields { n, rows: at, xi: xi0, exx: exx0, eyy: eyy0, exy: exy0, sxx: sxx0, syy: syy0, sxy: sxy0, lap: lap0, gauss: gauss0 },
+            RowFields { n, rows: rows - at, xi: xi1, exx: exx1, eyy: eyy1, exy: exy1, sxx: sxx1, syy: syy1, sxy: sxy1, lap: lap1, gauss: gauss1 },
         );
         halves
     }
@@ -322,7 +332,8 @@ impl SpectralSolver {
             sxx: zf.clone(),
             syy: zf.clone(),
             sxy: zf.clone(),
-            lap: zf,
+            lap: zf.clone(),
+            gauss: zf,
         };
         let scheme = Scheme {
             n,
@@ -433,6 +444,12 @@ impl SpectralSolver {
     /// moment), i.e. when the bending remainder or moment stage runs.
     pub fn needs_lap(&self) -> bool {
         self.scheme.bending || self.scheme.moment_hat.is_some()
+    }
+
+    /// True when the bending remainder runs (the operator is `−∂_αβ M` with
+    /// a variable `D`, and [`Derived::gauss`] is kept).
+    pub fn bending(&self) -> bool {
+        self.scheme.bending
     }
 
     /// Reference modulus `E_ref` of the stabilised split.
@@ -552,6 +569,7 @@ impl SpectralSolver {
             syy: field(&mut d.syy, store),
             sxy: field(&mut d.sxy, store),
             lap: if lap { &mut d.lap.data } else { &mut [][..] },
+            gauss: if store && self.scheme.bending { &mut d.gauss.data } else { &mut [][..] },
         };
         let consts = RowConsts {
             n: k.n,
@@ -769,11 +787,13 @@ impl RowConsts<'_> {
             g.synthesise(synth::XYY, None, yy);
             g.synthesise(synth::XXY, None, xy);
             let lap = row_of(v.lap, ax, &at, n);
+            let gauss = row_of(v.gauss, ay, &at, n);
             let young = &material.young.data[g.y * n..(g.y + 1) * n][..n];
             for k in 0..n {
                 let d = self.dfac * young[k];
                 let (a, b, c) = (xx[k], yy[k], xy[k]);
                 lap[k] = a + b;
+                gauss[k] = a * b - c * c;
                 xx[k] = -d * (a + nu * b);
                 yy[k] = -d * (b + nu * a);
                 xy[k] = -d * (1.0 - nu) * c;

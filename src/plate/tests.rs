@@ -700,3 +700,93 @@ fn fused_vs_reference_timing() {
         println!("n {n}: fused {tf:.3} ms, reference {tr:.3} ms per step (best batch), ratio {:.2}", tr / tf);
     }
 }
+
+/// Total energy along `steps` steps of `s`: the largest relative rise of
+/// the reported total and of the total without its Gaussian-curvature
+/// term, and the final over the initial total.
+fn energy_rises(s: &mut PlatePipeline, steps: usize) -> (f64, f64, f64) {
+    let e0 = s.energy();
+    let (mut e, mut old) = (e0.total(), e0.total() - e0.bend_gauss);
+    let (mut rise, mut rise_old) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for _ in 0..steps {
+        s.step().unwrap();
+        let en = s.energy();
+        let (e1, o1) = (en.total(), en.total() - en.bend_gauss);
+        rise = rise.max((e1 - e) / e.abs());
+        rise_old = rise_old.max((o1 - old) / old.abs());
+        (e, old) = (e1, o1);
+    }
+    (rise, rise_old, e / e0.total())
+}
+
+#[test]
+fn energy_with_the_gaussian_term_decreases_for_a_variable_modulus() {
+    // Variable D: soft corona around a hard core, and a disc whose film is
+    // outside_ratio softer outside (the coupled scene's footprint). The
+    // reported energy (Kirchhoff bending with its Gaussian-curvature term,
+    // the functional whose variation the scheme's operator −∂_αβ M is)
+    // must fall at every step of a small dt. (Without the term it falls
+    // too in these scenes, the term's rate being small against the
+    // dissipation; the gradient test below tells the two apart.)
+    let n = 64;
+    let corona = FilmLayout::Corona { core_radius: 10.0, radius: 24.0, edge: 3.0, corona_ratio: 0.1 };
+    let disc = FilmLayout::Disc { radius: 24.0, edge: 3.0 };
+    for (name, layout, res) in [
+        ("corona", corona, ResidualStrain::ring(n, 1.0, 12.0, 24.0, 3.0, 0.1)),
+        ("disc", disc, ResidualStrain::disc(n, 1.0, 24.0, 3.0, 0.1)),
+    ] {
+        let p = PlateParams { noise: 1e-2, dt: 0.25, layout, ..base(n) };
+        let mut s = PlatePipeline::new(&p, res, 4).unwrap();
+        assert!(s.stages().contains(&Stage::BendingRemainder));
+        let (rise, rise_old, ratio) = energy_rises(&mut s, 400);
+        eprintln!("{name}: largest relative rise {rise:.3e} (without the Gaussian term {rise_old:.3e}), E/E0 {ratio}");
+        assert!(rise <= 1e-12, "{name}: the energy rose by {rise:e} (relative)");
+        assert!(ratio < 0.99, "{name}: wrinkling releases energy, E/E0 = {ratio}");
+    }
+}
+
+#[test]
+fn reported_energy_is_the_functional_whose_gradient_the_step_follows() {
+    // The step is the gradient flow ξ_t = −c δU/δξ: one step of a tiny dt
+    // from an O(h) random deflection of a soft corona (variable D) gives δU/δξ = −(ξ' − ξ)/(c dt) to
+    // O(dt). The reported energy's derivative along random directions η,
+    // (U(ξ + εη) − U(ξ − εη))/2ε, must equal Σ δU/δξ η dx²: with the
+    // Gaussian-curvature term it does to 1e-4; without it (the energy
+    // reported before) it misses by percents.
+    use rand::{Rng, SeedableRng};
+    let n = 64;
+    let corona = FilmLayout::Corona { core_radius: 10.0, radius: 24.0, edge: 3.0, corona_ratio: 0.1 };
+    let res = ResidualStrain::ring(n, 1.0, 12.0, 24.0, 3.0, 0.25);
+    let p = PlateParams { noise: 1e-2, dt: 1.0, layout: corona, ..base(n) };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+    // An O(h) random deflection: the stress coupling is nonlinear.
+    let xi = Field2::from_fn(n, n, 1.0, |_, _| rng.random_range(-0.5..0.5));
+    let q = PlateParams { dt: 1e-7, ..p.clone() };
+    let fresh = |x: &Field2| {
+        let mut s = PlatePipeline::new(&q, res.clone(), 0).unwrap();
+        s.set_deflection(x).unwrap();
+        s
+    };
+    let mut b = fresh(&xi);
+    b.step().unwrap();
+    let grad: Vec<f64> =
+        b.state().xi.data.iter().zip(&xi.data).map(|(x1, x0)| -(x1 - x0) / (q.dt * q.mobility_xi())).collect();
+    let eps = 1e-5;
+    let (mut worst, mut worst_old) = (0.0f64, 0.0f64);
+    for _ in 0..4 {
+        let eta: Vec<f64> = (0..n * n).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let shifted = |sign: f64| Field2 {
+            data: xi.data.iter().zip(&eta).map(|(x, e)| x + sign * eps * e).collect(),
+            ..xi.clone()
+        };
+        let (ep, em) = (fresh(&shifted(1.0)).energy(), fresh(&shifted(-1.0)).energy());
+        let want: f64 = grad.iter().zip(&eta).map(|(g, e)| g * e).sum::<f64>() * p.dx * p.dx;
+        let d = (ep.total() - em.total()) / (2.0 * eps);
+        let d_old = (ep.total() - ep.bend_gauss - em.total() + em.bend_gauss) / (2.0 * eps);
+        eprintln!("directional derivative {d:.6e}, without the Gaussian term {d_old:.6e}, from the step {want:.6e}");
+        worst = worst.max(((d - want) / want).abs());
+        worst_old = worst_old.max(((d_old - want) / want).abs());
+    }
+    assert!(worst < 1e-4, "the reported energy's gradient is not the step's: {worst:e}");
+    assert!(worst_old > 1e-2, "the Gaussian term matters here: {worst_old:e}");
+}

@@ -11,17 +11,21 @@
 //! scheme first, for a ratio measured on the same machine.
 
 use biofilm::plate::poro::PoroParams;
-use biofilm::plate::{FilmLayout, PlateParams, PlatePipeline, ResidualStrainSpec};
+use biofilm::plate::{FilmLayout, PlateParams, PlatePipeline, ResidualStrainSpec, Stepper};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
 fn scene(n: usize, corona: bool, parallel: bool) -> PlatePipeline {
+    scene_with(n, corona, PlateParams { parallel, ..PlateParams::default() })
+}
+
+fn scene_with(n: usize, corona: bool, base: PlateParams) -> PlatePipeline {
     let r = 0.35 * n as f64;
     let layout = if corona {
         FilmLayout::Corona { core_radius: 0.5 * r, radius: r, edge: 3.0, corona_ratio: 0.2 }
     } else {
         FilmLayout::Uniform
     };
-    let p = PlateParams { n, parallel, layout, ..PlateParams::default() };
+    let p = PlateParams { n, layout, ..base };
     let mut s = PlatePipeline::new(&p, ResidualStrainSpec::Disc { radius: r, edge: 3.0, strain: 0.06 }, 1)
         .expect("benchmark plate");
     s.run(5).expect("warm-up steps");
@@ -43,6 +47,29 @@ fn plate(c: &mut Criterion) {
             g.bench_function(BenchmarkId::from_parameter(format!("{id}/lean")), |b| {
                 b.iter(|| s.step_spectra().expect("step"))
             });
+        }
+    }
+    g.finish();
+}
+
+/// The cost of the numerics options (`plate.dealias`, `plate.stepper`):
+/// 256², serial lean steps, uniform film and soft corona.
+fn options(c: &mut Criterion) {
+    let mut g = c.benchmark_group("plate_options");
+    g.sample_size(20);
+    let n = 256;
+    for corona in [false, true] {
+        for (stepper, dealias) in
+            [(Stepper::Imex, false), (Stepper::Imex, true), (Stepper::Exponential, false), (Stepper::Exponential, true)]
+        {
+            let mut s = scene_with(n, corona, PlateParams { stepper, dealias, ..PlateParams::default() });
+            let id = format!(
+                "{n}/{}/{}{}/lean",
+                if corona { "corona" } else { "uniform" },
+                if stepper == Stepper::Imex { "imex" } else { "exponential" },
+                if dealias { "/dealias" } else { "" }
+            );
+            g.bench_function(BenchmarkId::from_parameter(&id), |b| b.iter(|| s.step_spectra().expect("step")));
         }
     }
     g.finish();
@@ -77,5 +104,5 @@ fn poro(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, plate, poro);
+criterion_group!(benches, plate, options, poro);
 criterion_main!(benches);

@@ -50,7 +50,7 @@ use rand_distr::{Distribution, Normal};
 pub use coupling::CouplingParams;
 pub use mesh::SurfaceMesh;
 pub use metrics::Energy;
-pub use params::{FilmLayout, PlateGroups, PlateParams};
+pub use params::{FilmLayout, PlateGroups, PlateParams, Stepper};
 pub use residual::{ResidualSource, ResidualStrain, ResidualStrainSpec};
 pub use spectral_step::{Material, PlateState, SpectralSolver, Stage};
 

@@ -42,6 +42,30 @@ pub enum FilmLayout {
     },
 }
 
+/// How the out-of-plane step treats its linear part (see
+/// `src/plate/spectral_step.rs`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Stepper {
+    /// First-order IMEX: `D_ref Δ²`, `μ_v/η_v` and the stress stabiliser
+    /// implicit, the stress coupling explicit. Unconditionally stable, but
+    /// its amplification `(1 + dt A)/(1 + dt B)` is not a function of the
+    /// growth rate `A − B` alone, so it selects a longer wavelength than
+    /// `λ_m` (6.2 dx against 5.05 dx at 10 N_c and dt = 2).
+    #[default]
+    Imex,
+    /// First-order exponential time differencing (ETD1) about the grid-mean
+    /// stress `σ̄`: the mode-wise linear operator `−c (D_ref k⁴ + h σ̄:k k +
+    /// h S k²) − μ_v/η_v` is integrated exactly and the rest (`σ − σ̄`, the
+    /// stabiliser, the modulus remainder) enters through `φ₁`; the
+    /// stabiliser `S` is taken from `σ − σ̄`. Exact for the linearised
+    /// problem under a uniform stress, so the onset selects `λ_m` at any
+    /// dt; the growth per step is `e^{dt s}`, so keep `dt · s_max ≲ 1`
+    /// (`s_max = C h_v N²/(4 D η_v) − μ_v/η_v`, [`PlateGroups::s_max`]; 0.2
+    /// at 10 N_c with the defaults, so dt = 2 gives 0.4).
+    Exponential,
+}
+
 /// Parameters of the plate model (`[plate]` preset table).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
@@ -80,7 +104,8 @@ pub struct PlateParams {
     /// (largest principal stress magnitude over the grid) is added
     /// implicitly and subtracted explicitly in the out-of-plane step, which
     /// keeps large dt stable in tension and in the nonlinear regime; 0
-    /// disables it. Default 1.
+    /// disables it. With the exponential stepper `S` is measured from
+    /// `σ − σ̄` (σ̄ the grid mean). Default 1.
     pub stress_stab: f64,
     /// Amplitude (RMS, length unit) of the white-noise initial deflection.
     /// Default 1e-3.
@@ -91,6 +116,17 @@ pub struct PlateParams {
     /// and a busy second core costs more than it gives (docs/performance.md,
     /// "Plate step"). Worth trying on more cores at ≥ 512².
     pub parallel: bool,
+    /// 2/3-rule dealiasing (Orszag): after every step the deflection and
+    /// the in-plane displacement keep only the modes with `|k_x|, |k_y| ≤
+    /// n/3 · 2π/L` (two thirds of the grid's largest wavenumber), so the
+    /// quadratic product `½∇ξ⊗∇ξ` wraps only into the removed band and the
+    /// product `σ·∇ξ`'s wrapped third harmonic is discarded
+    /// (`src/plate/spectral_step.rs`, "Dealiasing"). Costs nothing
+    /// measurable. Default false.
+    pub dealias: bool,
+    /// Out-of-plane time stepper: `"imex"` or `"exponential"` (see
+    /// [`Stepper`]). Default `"imex"`.
+    pub stepper: Stepper,
 }
 
 impl Default for PlateParams {
@@ -112,6 +148,8 @@ impl Default for PlateParams {
             stress_stab: 1.0,
             noise: 1e-3,
             parallel: false,
+            dealias: false,
+            stepper: Stepper::Imex,
         }
     }
 }

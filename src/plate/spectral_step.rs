@@ -24,6 +24,24 @@
 //!
 //! First derivatives use `i k` with the Nyquist wavenumber set to zero (so
 //! real fields stay real); `k⁴` in the implicit bending uses the full `|k|`.
+//!
+//! Exponential stepper (`plate.stepper = "exponential"`, see
+//! [`Stepper`]): the IMEX amplification `(1 + dt A)/(1 + dt B)` (`A` the
+//! explicit drive and stabiliser, `B` the implicit damping) is not a
+//! function of the growth rate `A − B` alone, and the denominator grows with
+//! `k`, so its maximiser lies below `k_m`: 6.2 dx against λ_m = 5.05 dx at
+//! 10 N_c and dt = 2 (5.8 dx without the stabiliser). The exponential
+//! stepper integrates the linearisation about the grid-mean stress σ̄
+//! exactly (ETD1), so under a uniform stress the step is `e^{dt s(k)}` and
+//! selects `k_m` at any dt.
+//!
+//! Dealiasing (`plate.dealias`, off by default): the 2/3 rule on the state,
+//! `ξ̂` and `û` projected onto `|k_x|, |k_y| ≤ K = (n−1)/3` after every
+//! update, so the quadratic product `½∇ξ⊗∇ξ` wraps only into the removed
+//! band and the wrapped third harmonic of `σ·∇ξ` is discarded with it (what
+//! is and is not dealiased: `Scheme::project`). The projected scheme is
+//! the same gradient flow restricted to the retained modes; it changes
+//! nothing in the linear regime for retained modes.
 //! The in-plane displacement and the deflection are advanced from the same
 //! stress (Jacobi coupling). The real-space deflection, strain and stress
 //! are outputs, not inputs, of a step: a step with `store` writes them for
@@ -46,7 +64,7 @@
 use rustfft::num_complex::Complex64;
 
 use super::fft2::Fft2;
-use super::params::PlateParams;
+use super::params::{PlateParams, Stepper};
 use super::passes::{ColumnBlock, GridRow, Passes, REAL_ROWS, RowSplit};
 use super::residual::ResidualStrain;
 use crate::field::Field2;
@@ -222,6 +240,11 @@ struct Scheme {
     moment_hat: Option<Vec<Complex64>>,
     /// Whether the bending remainder runs.
     bending: bool,
+    /// Largest retained wavenumber index of the 2/3 rule, `(n − 1)/3`
+    /// (`None` without dealiasing; see [`Self::project`]).
+    dealias: Option<usize>,
+    /// The exponential stepper ([`Stepper::Exponential`]).
+    exponential: bool,
 }
 
 /// What the row pass gathers for the stress stabiliser and the finite
@@ -233,11 +256,14 @@ struct RowStats {
     /// Sum of the principal stress magnitudes: non-finite iff `∇ξ` or `σ`
     /// is somewhere (or the sum overflows, which is as alarming).
     check: f64,
+    /// Sums of `σ_xx`, `σ_yy`, `σ_xy` (exponential stepper only).
+    sum: [f64; 3],
 }
 
 impl RowStats {
     fn join(a: Self, b: Self) -> Self {
-        Self { s1_max: a.s1_max.max(b.s1_max), check: a.check + b.check }
+        let sum = [a.sum[0] + b.sum[0], a.sum[1] + b.sum[1], a.sum[2] + b.sum[2]];
+        Self { s1_max: a.s1_max.max(b.s1_max), check: a.check + b.check, sum }
     }
 }
 
@@ -297,8 +323,12 @@ impl RowSplit for RowFields<'_> {
 pub struct SpectralSolver {
     scheme: Scheme,
     stress_stab: f64,
-    /// Current stress stabiliser `S = stress_stab · max_x max(|σ_1|, |σ_2|)`.
+    /// Current stress stabiliser `S = stress_stab · max_x max(|σ_1|, |σ_2|)`
+    /// (of `σ − σ̄` with the exponential stepper).
     stab: f64,
+    /// Grid-mean stress `σ̄` (xx, yy, xy) of the last row pass (exponential
+    /// stepper; zero otherwise).
+    sbar: [f64; 3],
     /// Finite-check sum of the last row pass (for [`Stage::FiniteCheck`]).
     check: f64,
     /// Run the bending remainder even for a uniform modulus equal to
@@ -354,11 +384,14 @@ impl SpectralSolver {
             a22: vec![0.0; nh * n],
             moment_hat: None,
             bending: false,
+            dealias: params.dealias.then_some((n - 1) / 3),
+            exponential: params.stepper == Stepper::Exponential,
         };
         let mut s = Self {
             scheme,
             stress_stab: params.stress_stab,
             stab: 0.0,
+            sbar: [0.0; 3],
             check: 0.0,
             variable: false,
             stages: Vec::new(),
@@ -471,6 +504,15 @@ impl SpectralSolver {
     /// deflection was set in real space).
     pub fn analyse_xi(&mut self, state: &mut PlateState) {
         self.fft.forward(&state.xi.data, &mut state.xi_hat);
+        if self.scheme.dealias.is_some() {
+            // The state lives in the retained modes (see `Scheme::project`):
+            // project `ξ̂`, and `ξ` with it.
+            let n = self.scheme.n;
+            for i in 0..self.scheme.kx.len() {
+                self.scheme.project(i, &mut state.xi_hat[i * n..(i + 1) * n]);
+            }
+            self.fft.inverse(&state.xi_hat, &mut state.xi.data);
+        }
     }
 
     /// Recomputes the derived fields (gradients, strain, stress) of `state`
@@ -480,8 +522,25 @@ impl SpectralSolver {
     pub fn refresh(&mut self, params: &PlateParams, state: &mut PlateState, material: &Material) {
         self.column_pass(false, [&mut state.xi_hat, &mut state.ux_hat, &mut state.uy_hat]);
         let stats = self.row_pass(params, None, material, true);
+        self.take_stats(stats);
+        if self.scheme.exponential {
+            // Again, with the stabiliser measured from this state's σ̄ (the
+            // row pass consumed the synthesised fields: both passes).
+            self.column_pass(false, [&mut state.xi_hat, &mut state.ux_hat, &mut state.uy_hat]);
+            let stats = self.row_pass(params, None, material, true);
+            self.take_stats(stats);
+        }
+    }
+
+    /// The stabiliser, the finite check and (exponential stepper) the mean
+    /// stress from a row pass.
+    fn take_stats(&mut self, stats: RowStats) {
         self.stab = self.stress_stab * stats.s1_max;
         self.check = stats.check;
+        if self.scheme.exponential {
+            let nn = (self.scheme.n * self.scheme.n) as f64;
+            self.sbar = stats.sum.map(|v| v / nn);
+        }
     }
 
     /// Advances `state` by one step of `dt`. With `store`, the step also
@@ -506,8 +565,7 @@ impl SpectralSolver {
                 Stage::BendingRemainder | Stage::GrowthMoment => {}
                 Stage::RowPass => {
                     let stats = self.row_pass(params, store.then_some(&mut state.xi), material, store);
-                    self.stab = self.stress_stab * stats.s1_max;
-                    self.check = stats.check;
+                    self.take_stats(stats);
                 }
                 Stage::FiniteCheck => {
                     if !self.check.is_finite() && !store {
@@ -528,16 +586,15 @@ impl SpectralSolver {
     pub fn synthesise(&mut self, params: &PlateParams, state: &mut PlateState, material: &Material) {
         self.column_pass(false, [&mut state.xi_hat, &mut state.ux_hat, &mut state.uy_hat]);
         let stats = self.row_pass(params, Some(&mut state.xi), material, true);
-        self.stab = self.stress_stab * stats.s1_max;
-        self.check = stats.check;
+        self.take_stats(stats);
     }
 
     /// [`Stage::ColumnPass`]: with `advance`, the implicit updates of
     /// `[ξ̂, û_x, û_y]` mode by mode, then the synthesised spectra of the
     /// (new) state for the row pass.
     fn column_pass(&mut self, advance: bool, spectra: [&mut [Complex64]; 3]) {
-        let (k, stab) = (&self.scheme, self.stab);
-        self.passes.column_pass(advance, spectra, &|blk, sp| k.modes(blk, sp, advance, stab));
+        let (k, stab, sbar) = (&self.scheme, self.stab, self.sbar);
+        self.passes.column_pass(advance, spectra, &|blk, sp| k.modes(blk, sp, advance, stab, sbar));
     }
 
     /// [`Stage::RowPass`]: synthesised rows, strain, stress, flux and the
@@ -578,6 +635,7 @@ impl SpectralSolver {
             ebf: params.e_bar_of(1.0),
             dfac: params.d_of(1.0),
             bending: k.bending,
+            shift: k.exponential.then_some(self.sbar),
             lap_only: !k.bending && lap,
             with_xi,
             store,
@@ -604,6 +662,30 @@ impl SpectralSolver {
 }
 
 impl Scheme {
+    /// The 2/3 rule (Orszag 1971) on spectrum row `i` (x-wavenumber index
+    /// `i`, all `n` y-wavenumbers): zeroes the modes with `i > K` or
+    /// `|j| > K`, `K = (n − 1)/3`. The state (`ξ̂`, `û`) is projected after
+    /// every update: for fields in the retained box, a quadratic product's
+    /// modes reach `2K`, and those beyond `n/2` wrap to `|j| ≥ n − 2K > K`,
+    /// into the removed band only. So the retained modes of `½∇ξ⊗∇ξ`, of
+    /// the strain and (for a uniform modulus) of the stress are exact, and
+    /// the wrapped third harmonic of `σ·∇ξ` (a single mode `m`: `3m → 3m −
+    /// n`) is discarded with the band. Not dealiased: the removed band of
+    /// `σ` (where the wrapped part of `½∇ξ⊗∇ξ` lands) still enters the
+    /// cubic product `σ·∇ξ` at full resolution; the products with the
+    /// material fields `E(x)`, `D(x)`, `ε⁰` are linear in the state and not
+    /// treated. A no-op without dealiasing.
+    #[inline]
+    fn project(&self, i: usize, row: &mut [Complex64]) {
+        let Some(cut) = self.dealias else { return };
+        let zero = Complex64::new(0.0, 0.0);
+        if i > cut {
+            row.fill(zero);
+        } else {
+            row[cut + 1..self.n - cut].fill(zero);
+        }
+    }
+
     /// The column pass's work on one block of spectrum rows.
     ///
     /// With `advance` (slabs hold the analysed spectra of the current state):
@@ -621,7 +703,15 @@ impl Scheme {
     ///
     /// Then the slabs receive the spectra of `ξ`, `i kd ξ̂`, the symmetric
     /// gradient `i sym(kd ⊗ û)` and, when kept, `−k_α k_β ξ̂` or `−|k|² ξ̂`.
-    fn modes(&self, blk: &mut ColumnBlock<'_>, spectra: [&mut [Complex64]; 3], advance: bool, stab: f64) {
+    #[allow(clippy::too_many_arguments)]
+    fn modes(
+        &self,
+        blk: &mut ColumnBlock<'_>,
+        spectra: [&mut [Complex64]; 3],
+        advance: bool,
+        stab: f64,
+        [bxx, byy, bxy]: [f64; 3],
+    ) {
         let n = self.n;
         let h = self.h;
         let (fa, fm) = (self.dt * self.a, self.dt * self.m);
@@ -645,7 +735,41 @@ impl Scheme {
             let (t0, t1, t2) = (&mut s0[r.clone()][..n], &mut s1[r.clone()][..n], &mut s2[r.clone()][..n]);
             let (t3, t4) = (&mut s3[r.clone()][..n], &mut s4[r.clone()][..n]);
             let (t5, t6, t7) = (&mut s5[r.clone()], &mut s6[r.clone()], &mut s7[r]);
-            if advance {
+            if advance && self.exponential {
+                // ETD1 about σ̄ (see `Stepper::Exponential`): with
+                // `z = dt L`, `L = −c (D_ref k⁴ + h (S k² + σ̄:kd kd)) − m`,
+                // ξ' = e^z ξ + dt φ₁(z) c [rhs + h (S k² + σ̄:kd kd) ξ],
+                // φ₁(z) = (e^z − 1)/z.
+                let (dt, cd, m) = (self.dt, self.c * self.d_ref, self.m);
+                for j in 0..n {
+                    let (sxx, syy, sxy, qx, qy) = (t0[j], t1[j], t2[j], t3[j], t4[j]);
+                    let q = kdy[j];
+                    let wx = times_i(sxx * p + sxy * q) * fa - ux[j] * fm;
+                    let wy = times_i(sxy * p + syy * q) * fa - uy[j] * fm;
+                    ux[j] += wx * a11[j] + wy * a12[j];
+                    uy[j] += wx * a12[j] + wy * a22[j];
+                    let mut rhs = times_i(qx * p + qy * q) * h;
+                    let k2 = kx * kx + ky[j] * ky[j];
+                    if self.bending {
+                        let (mxx, myy, mxy) = (t5[j], t6[j], t7[j]);
+                        let b = mxx * (-kx * kx) + mxy * (-2.0 * p * q) + myy * (-ky[j] * ky[j]);
+                        rhs += b + xi[j] * (self.d_ref * k2 * k2);
+                    }
+                    if let Some(m) = mom {
+                        rhs += m[j];
+                    }
+                    let drive = h * (stab * k2 + bxx * p * p + 2.0 * bxy * p * q + byy * q * q);
+                    let z = -(dt * (cd * k2 * k2 + m)) - f * drive;
+                    let e = z.exp_m1();
+                    let phi = if z.abs() > 1e-5 { e / z } else { 1.0 + z * (0.5 + z / 6.0) };
+                    xi[j] += xi[j] * e + (rhs + xi[j] * drive) * (f * phi);
+                }
+                if self.dealias.is_some() {
+                    self.project(i, xi);
+                    self.project(i, ux);
+                    self.project(i, uy);
+                }
+            } else if advance {
                 // The implicit out-of-plane factor with the stabiliser,
                 // `1 + dt (c D_ref |k|⁴ + m) + dt c h S |k|²`, inverted in a
                 // loop of its own so that the divisions vectorise.
@@ -674,6 +798,11 @@ impl Scheme {
                         rhs += m[j];
                     }
                     xi[j] = (xi[j] * (1.0 + gsf * k2) + rhs * f) * inv[j];
+                }
+                if self.dealias.is_some() {
+                    self.project(i, xi);
+                    self.project(i, ux);
+                    self.project(i, uy);
                 }
             }
             // Synthesised spectra (slot = `synth` index) of the new state.
@@ -713,6 +842,10 @@ struct RowConsts<'a> {
     ebf: f64,
     dfac: f64,
     bending: bool,
+    /// Exponential stepper: the mean stress `σ̄` of the last row pass, taken
+    /// off `σ` for the stabiliser's principal stress; the row's stress sums
+    /// are gathered.
+    shift: Option<[f64; 3]>,
     lap_only: bool,
     with_xi: bool,
     /// Write the strain, stress and `Δξ` rows to the derived fields (else
@@ -765,7 +898,21 @@ impl RowConsts<'_> {
         }
         // σ₁ is non-finite where ∇ξ or σ is, and a NaN anywhere in ξ̂
         // reaches every entry of ∇ξ: its sum is the finite check.
-        (stats.s1_max, stats.check) = max_and_sum(s1);
+        if let Some([bxx, byy, bxy]) = self.shift {
+            let (sxx, syy, sxy) = (&sxx[..n], &syy[..n], &sxy[..n]);
+            let mut check = 0.0;
+            for k in 0..n {
+                // σ₁ of σ − σ̄; `check` keeps that of σ (non-finite where it is).
+                check += s1[k];
+                let (a, b, c) = (sxx[k] - bxx, syy[k] - byy, sxy[k] - bxy);
+                s1[k] = 0.5 * (a + b).abs() + (0.25 * (a - b) * (a - b) + c * c).sqrt();
+            }
+            stats.s1_max = max_and_sum(s1).0;
+            stats.check = check;
+            stats.sum = [sxx.iter().sum(), syy.iter().sum(), sxy.iter().sum()];
+        } else {
+            (stats.s1_max, stats.check) = max_and_sum(s1);
+        }
         if self.store {
             g.analyse(analysed::SXX, sxx);
             g.analyse(analysed::SYY, syy);

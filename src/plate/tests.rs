@@ -701,6 +701,98 @@ fn fused_vs_reference_timing() {
     }
 }
 
+/// Power `Σ |ξ̂|²` of the modes outside the 2/3-rule box `|k_x|, |k_y| ≤
+/// (n−1)/3`, over the total.
+fn high_band_fraction(s: &PlatePipeline) -> f64 {
+    let n = s.params().n;
+    let cut = (n - 1) / 3;
+    let (mut hi, mut tot) = (0.0, 0.0);
+    for i in 0..=n / 2 {
+        for j in 0..n {
+            let jj = if j <= n / 2 { j } else { n - j };
+            let pw = s.state().xi_hat[i * n + j].norm_sqr();
+            tot += pw;
+            if i > cut || jj > cut {
+                hi += pw;
+            }
+        }
+    }
+    hi / tot
+}
+
+#[test]
+fn dealiasing_removes_the_wrapped_cubic_harmonic() {
+    // A stripe m = 13 on a 64 cell (λ = 4.92 dx) under N = 10 N_c (λ_m =
+    // 5.05 dx: it grows), at O(h) amplitude. σ·∇ξ holds the third harmonic
+    // 3m = 39 > n/2, which the grid wraps to 39 − 64 = −25: without
+    // dealiasing mode 25 appears (and, through it, 25 − 13 = 12); with the
+    // 2/3 rule (K = 21) it is discarded and every mode but 13 stays empty.
+    let n = 64;
+    let m = 13;
+    let run = |dealias: bool, amp: f64, steps: usize| {
+        let p = PlateParams { dealias, dt: 0.5, ..base(n) };
+        let sigma0 = 10.0 * p.groups(0.0).n_c / p.thickness;
+        let res = ResidualStrain::uniaxial_stress(n, p.dx, sigma0, p.young, p.poisson);
+        let mut s = PlatePipeline::new(&p, res, 0).unwrap();
+        s.set_deflection(&mode(n, m, 0, amp)).unwrap();
+        s.run(steps).unwrap();
+        s
+    };
+    let (off, on) = (run(false, 0.5, 40), run(true, 0.5, 40));
+    let a = mode_amp(&off, m, 0);
+    assert!(a > 1e3 && off.state().xi.rms() > 0.3, "nonlinear: mode amplitude {a}, rms {}", off.state().xi.rms());
+    let (w_off, w_on) = (mode_amp(&off, 25, 0) / a, mode_amp(&on, 25, 0) / mode_amp(&on, m, 0));
+    eprintln!("wrapped harmonic 25: {w_off:.3e} off, {w_on:.3e} on");
+    eprintln!("band above 2/3 k_max: {:.3e} off, {:.3e} on", high_band_fraction(&off), high_band_fraction(&on));
+    assert!(w_off > 1e-6, "the aliased harmonic is there without dealiasing: {w_off:e}");
+    assert!(w_on < 1e-14, "and absent with it: {w_on:e}");
+    assert!(high_band_fraction(&off) > 1e-11 && high_band_fraction(&on) == 0.0);
+    // Every mode of the dealiased run other than m is at round-off.
+    let tot: f64 = on.state().xi_hat.iter().map(|c| c.norm_sqr()).sum();
+    let km = on.state().xi_hat[m * n].norm_sqr();
+    assert!((tot - km) / tot < 1e-24, "other modes: {:e}", (tot - km) / tot);
+    // At low amplitude the dealiased run is the same run (retained modes).
+    let (lo_off, lo_on) = (run(false, 1e-7, 40), run(true, 1e-7, 40));
+    let (x, y) = (mode_amp(&lo_off, m, 0), mode_amp(&lo_on, m, 0));
+    assert!(((x - y) / x).abs() < 1e-10, "low amplitude: {x:e} vs {y:e}");
+}
+
+#[test]
+fn dealiasing_keeps_linear_growth_and_noise_runs_in_the_linear_phase() {
+    // The seeded-mode growth rates of `linear_growth_rate_matches_theory`,
+    // with the 2/3 rule: identical to round-off (retained modes).
+    let p = PlateParams { dt: 0.05, ..base(64) };
+    let pd = PlateParams { dealias: true, ..p.clone() };
+    let sigma0 = 2.0 * p.groups(0.0).n_c / p.thickness;
+    for &(mx, my) in &[(4, 0), (8, 0), (4, 4), (12, 0)] {
+        let (a, _, _) = growth_check(&p, sigma0, mx, my, 200);
+        let (b, _, _) = growth_check(&pd, sigma0, mx, my, 200);
+        assert!(((a - b) / a).abs() < 1e-10, "({mx},{my}): {a:e} vs {b:e}");
+    }
+    // Noise at 1e-6 through the linear phase: the retained modes agree with
+    // the undealiased run, and the removed ones are zero.
+    let q = PlateParams { noise: 1e-6, dt: 2.0, ..base(64) };
+    let spec = ResidualStrainSpec::Uniaxial { sigma0: 4.0 * q.groups(0.0).n_c };
+    let mut a = PlatePipeline::new(&q, spec.clone(), 3).unwrap();
+    let mut b = PlatePipeline::new(&PlateParams { dealias: true, ..q.clone() }, spec, 3).unwrap();
+    a.run(50).unwrap();
+    b.run(50).unwrap();
+    let (la, lb) = (a.dominant_wavelength().unwrap(), b.dominant_wavelength().unwrap());
+    assert!(((la - lb) / la).abs() < 1e-9, "{la} vs {lb}");
+    let n = 64;
+    let cut = (n - 1) / 3;
+    let mut worst = 0.0f64;
+    for i in 0..=cut {
+        for j in (0..=cut).chain(n - cut..n) {
+            let (x, y) = (a.state().xi_hat[i * n + j], b.state().xi_hat[i * n + j]);
+            worst = worst.max((x - y).norm());
+        }
+    }
+    let peak = b.state().xi_hat.iter().fold(0.0f64, |m, c| m.max(c.norm()));
+    assert!(worst < 1e-9 * peak, "retained modes differ by {worst:e} (peak {peak:e})");
+    assert_eq!(high_band_fraction(&b), 0.0);
+}
+
 /// Total energy along `steps` steps of `s`: the largest relative rise of
 /// the reported total and of the total without its Gaussian-curvature
 /// term, and the final over the initial total.
@@ -742,6 +834,67 @@ fn energy_with_the_gaussian_term_decreases_for_a_variable_modulus() {
         eprintln!("{name}: largest relative rise {rise:.3e} (without the Gaussian term {rise_old:.3e}), E/E0 {ratio}");
         assert!(rise <= 1e-12, "{name}: the energy rose by {rise:e} (relative)");
         assert!(ratio < 0.99, "{name}: wrinkling releases energy, E/E0 = {ratio}");
+    }
+}
+
+#[test]
+fn exponential_stepper_is_exact_for_the_linearised_problem() {
+    // Seeded modes under a uniform uniaxial load N = 2 N_c at dt = 2 (the
+    // IMEX step's rate is off by 6% there, see docs/accuracy.md): ETD1
+    // about σ̄ reproduces the Huang–Hong–Suo rate to round-off.
+    let p = PlateParams { dt: 2.0, stepper: Stepper::Exponential, ..base(64) };
+    let sigma0 = 2.0 * p.groups(0.0).n_c / p.thickness;
+    for &(mx, my) in &[(4, 0), (6, 0), (8, 0), (4, 4), (12, 0)] {
+        let (meas, theory, _) = growth_check(&p, sigma0, mx, my, 20);
+        let (imex, _, _) = growth_check(&PlateParams { stepper: Stepper::Imex, ..p.clone() }, sigma0, mx, my, 20);
+        let rel = ((meas - theory) / theory).abs();
+        eprintln!("({mx},{my}): exponential {meas:.6e}, IMEX {imex:.6e}, theory {theory:.6e}");
+        assert!(rel < 1e-7, "mode ({mx},{my}): measured {meas:.9e}, theory {theory:.9e}, rel {rel:.3e}");
+    }
+}
+
+#[test]
+fn exponential_stepper_selects_lambda_m_at_dt_2() {
+    // Equibiaxial N = 10 N_c (λ_m = 5.05 dx), white noise 1e-6, dt = 2,
+    // through the linear phase (RMS still ≪ h): the dominant wavelength of
+    // the spectrum is λ_m within 3% with the exponential stepper, while
+    // the IMEX step's amplification peaks at 6.2 dx.
+    let mut got = Vec::new();
+    for stepper in [Stepper::Imex, Stepper::Exponential] {
+        let p = PlateParams { noise: 1e-6, dt: 2.0, stepper, ..base(128) };
+        let g = p.groups(10.0 * p.groups(0.0).n_c);
+        let mut s =
+            PlatePipeline::new(&p, ResidualStrainSpec::Equibiaxial { sigma0: g.load / p.thickness }, 5).unwrap();
+        run_to(&mut s, 50.0);
+        let rms = s.state().xi.rms();
+        assert!(rms > 1e-5 && rms < 2e-2, "{stepper:?}: grown 10× and still linear, rms {rms:e}");
+        let l = s.dominant_wavelength().unwrap();
+        eprintln!("{stepper:?}: onset λ {l:.3} dx vs λ_m {:.3} dx (rms {rms:.2e})", g.lambda_m_dx);
+        got.push(((l - g.lambda_m_dx) / g.lambda_m_dx).abs());
+    }
+    assert!(got[1] < 0.03, "exponential: onset λ off by {:.1}%", 100.0 * got[1]);
+    assert!(got[0] > 0.1, "IMEX: the bias this stepper removes, {:.1}%", 100.0 * got[0]);
+}
+
+#[test]
+fn exponential_stepper_stays_bounded_through_saturation() {
+    // Uniaxial and equibiaxial 4 N_c at dt = 2 into the nonlinear regime
+    // (t = 3000): finite, O(h) amplitude, stripes at λ within 5% of the
+    // IMEX run's.
+    for equi in [false, true] {
+        let p = PlateParams { noise: 1e-3, dt: 2.0, stepper: Stepper::Exponential, ..base(64) };
+        let sigma0 = 4.0 * p.groups(0.0).n_c;
+        let spec =
+            if equi { ResidualStrainSpec::Equibiaxial { sigma0 } } else { ResidualStrainSpec::Uniaxial { sigma0 } };
+        let mut a = PlatePipeline::new(&p, spec.clone(), 5).unwrap();
+        let mut b = PlatePipeline::new(&PlateParams { stepper: Stepper::Imex, ..p.clone() }, spec, 5).unwrap();
+        run_to(&mut a, 3000.0);
+        run_to(&mut b, 3000.0);
+        let (lo, hi) = a.state().xi.min_max();
+        let (la, lb) = (a.dominant_wavelength().unwrap(), b.dominant_wavelength().unwrap());
+        eprintln!("equi {equi}: range {:.3}, λ {la:.2} (IMEX {lb:.2})", hi - lo);
+        assert!(hi - lo > 0.5 && hi - lo < 10.0, "equi {equi}: range {}", hi - lo);
+        assert!(((la - lb) / lb).abs() < 0.05, "equi {equi}: λ {la} vs IMEX {lb}");
     }
 }
 

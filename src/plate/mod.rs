@@ -52,7 +52,7 @@ use rand_distr::{Distribution, Normal};
 pub use coupling::CouplingParams;
 pub use mesh::SurfaceMesh;
 pub use metrics::Energy;
-pub use params::{FilmLayout, PlateGroups, PlateParams};
+pub use params::{FilmLayout, PlateGroups, PlateParams, Stepper};
 pub use residual::{ResidualSource, ResidualStrain, ResidualStrainSpec};
 pub use spectral_step::{Material, PlateState, SpectralSolver, Stage};
 
@@ -416,7 +416,8 @@ impl PlatePipeline {
 
     /// Elastic energy of the current state.
     pub fn energy(&self) -> Energy {
-        metrics::energy(&self.params, &self.state, &self.material, &self.solver.derived, self.solver.needs_lap())
+        let s = &self.solver;
+        metrics::energy(&self.params, &self.state, &self.material, &s.derived, s.needs_lap(), s.bending())
     }
 
     /// RMS deflection over the hard core and over the soft corona (0 when a

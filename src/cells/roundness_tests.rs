@@ -234,3 +234,56 @@ fn euclidean_colony_with_diffusion_stays_round() {
     let (faces, steps) = grow(PushPaths::Faces);
     assert!(faces > 0.06, "faces: anisotropy {faces} after {steps} steps");
 }
+
+/// Wall time of the Euclidean pushes against the chamfer ones on the bench
+/// colony ([`super::bench::bench_params`]`(n, 8)`, 5 warm-up steps, then 3
+/// steps from the same state; medians), for `docs/performance.md`. Prints
+/// only. `EUCLID_BENCH_SIZES` (comma-separated, default `128`).
+#[test]
+#[ignore = "timing: cargo test --release --lib euclidean_division_timing -- --ignored --nocapture"]
+fn euclidean_division_timing() {
+    use super::pipeline::{CellsPipeline, Stage};
+    let sizes: Vec<usize> = std::env::var("EUCLID_BENCH_SIZES")
+        .unwrap_or_else(|_| "128".into())
+        .split(',')
+        .filter_map(|x| x.trim().parse().ok())
+        .collect();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    for n in sizes {
+        for paths in [PushPaths::Isotropic, PushPaths::Euclidean] {
+            let mut p = super::bench::bench_params(n, 8);
+            p.push_paths = paths;
+            let mut s = CellsPipeline::new(&p, 1).expect("bench colony");
+            for _ in 0..5 {
+                s.step().expect("warm-up step");
+            }
+            let q = s.stages().iter().position(|&st| st == Stage::Division).expect("division stage");
+            let (mut step, mut div, mut print) = (Vec::new(), Vec::new(), 0u64);
+            let mut k = StepCounts::default();
+            for _ in 0..3 {
+                let mut t = s.clone();
+                let before = t.stage_seconds()[q];
+                let t0 = std::time::Instant::now();
+                t.step().expect("step");
+                step.push(t0.elapsed().as_secs_f64());
+                div.push(t.stage_seconds()[q] - before);
+                // FNV-1a of the cell positions: the same colony draw for draw.
+                k = t.last_counts();
+                print = t
+                    .colony()
+                    .pos
+                    .iter()
+                    .fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+            }
+            eprintln!(
+                "{n}² {paths:?}: step {:.3} s, division {:.3} s (median of 3), {} cells, print {print:016x} {k:?}",
+                median(step),
+                median(div),
+                s.colony().pos.len()
+            );
+        }
+    }
+}

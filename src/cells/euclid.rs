@@ -37,15 +37,21 @@
 //!
 //! # Repair after a push
 //! A push fills the interface tile `t` and makes the tile above it (when
-//! inside the grid) a new interface tile `u`. The tiles that took `s = t`
-//! are cleared (a flood from `t` over neighbours with `s = t`, which finds
-//! all of them because each has a parent chain to `t`), then re-seeded from
-//! their uncleared neighbours and propagated together with `u`. When that
+//! inside the grid) a new interface tile `u`. First `u` is propagated: it
+//! takes every tile it is nearer to, those of `t`'s region above `t` among
+//! them (for a tile `b` of that region, `|b − u|²` is `|b − t|² + 1 −
+//! 2(k_b − k_t)`), so these are written once instead of cleared, re-seeded
+//! and then moved to `u`. Then the tiles still with `s = t` are cleared (a flood
+//! from `t` over neighbours with `s = t`, which finds all of them because
+//! each has a parent chain to `t`); the same pass over each cleared tile's
+//! neighbours seeds it from those with another interface tile, which the
+//! flood never clears, and the seeds are propagated. Whenever a
 //! propagation moves a tile to a nearer interface tile, its old children
 //! may lose their only parent: those *orphans* and the tiles that descend
-//! from them are cleared and propagated again, until none is left. The
-//! field stays up to a horizon of `max_push` tile lengths (beyond it, and
-//! for tiles cut off from the interface, no value), like the chamfer field.
+//! from them are cleared, re-seeded and propagated again, until none is
+//! left. The field stays up to a horizon of `max_push` tile lengths
+//! (beyond it, and for tiles cut off from the interface, no value), like
+//! the chamfer field.
 
 use super::colony::Colony;
 use rand::Rng;
@@ -235,6 +241,48 @@ impl EuclidField {
         }
     }
 
+    /// Clears the region of the filled interface tile `t` (every tile whose
+    /// interface tile is `t`: a flood from `t` over the neighbours with the
+    /// same interface tile, [`Self::clear_from`]) and seeds each cleared
+    /// tile from its neighbours with another interface tile, in the same
+    /// pass over the neighbours: this flood never clears those, so they are
+    /// final seeds, as [`Self::seed_affected`] would take them after the
+    /// flood (tiles seeded earlier in the flood count too, as there).
+    fn clear_and_seed_region(&mut self, c: &Colony, t: u32) {
+        let (off, stack, heap, h2) = (&mut self.off, &mut self.stack, &mut self.heap, self.horizon2);
+        stack.push((t, off[t as usize]));
+        off[t as usize] = NO;
+        while let Some((y, oy)) = stack.pop() {
+            let dy = norm2(oy);
+            let (mut best, mut bo) = (u32::MAX, NO);
+            for_moves(c, y, coords(c, y), |z, m| {
+                let oz = off[z as usize];
+                if oz == NO {
+                    return;
+                }
+                if oz == minus(oy, m) {
+                    // Interface tile t: cleared from here when a child,
+                    // else from its own parent.
+                    if norm2(oz) > dy {
+                        stack.push((z, oz));
+                        off[z as usize] = NO;
+                    }
+                } else {
+                    // s − y = (s − z) + (z − y).
+                    let oa = minus(oz, [-m[0], -m[1], -m[2]]);
+                    let cand = norm2(oa);
+                    if cand > norm2(oz) && cand < best {
+                        (best, bo) = (cand, oa);
+                    }
+                }
+            });
+            if best <= h2 {
+                off[y as usize] = bo;
+                heap.push(Reverse((best, y)));
+            }
+        }
+    }
+
     /// Seeds every cleared tile from its best uncleared neighbour.
     fn seed_affected(&mut self, c: &Colony) {
         for q in 0..self.affected.len() {
@@ -264,14 +312,24 @@ impl EuclidField {
         self.heap.clear();
         self.affected.clear();
         self.switched.clear();
-        self.clear_from(c, t as u32);
-        self.seed_affected(c);
+        // Decrease first: the tile above t takes every tile it is nearer to,
+        // the part of t's region above t among them, so those are written
+        // once (module docs).
         if (t % c.nz) + 1 < c.nz {
             let u = t + 1;
             debug_assert!(supported_empty(c, u));
             self.off[u] = [0; 3];
             self.heap.push(Reverse((0, u as u32)));
+            self.settle(c);
         }
+        // Then the increase: what is left of t's region.
+        self.clear_and_seed_region(c, t as u32);
+        self.settle(c);
+    }
+
+    /// Propagates the queue, then clears and re-solves the orphans of the
+    /// tiles that moved to a nearer interface tile, until none is left.
+    fn settle(&mut self, c: &Colony) {
         loop {
             self.propagate(c, true);
             // Tiles that moved to a nearer interface tile: their neighbours

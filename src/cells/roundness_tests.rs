@@ -85,6 +85,7 @@ fn euclidean_pushes_grow_a_round_disc_chamfer_an_octagon_faces_a_diamond() {
         assert!(chamfer > 0.018 && chamfer > 3.0 * euclid, "chamfer on {n}²: {chamfer} (Euclidean {euclid})");
         let (faces, _) = grow_flat_disc(n, 10.0, 100.0, PushPaths::Faces, 1);
         assert!(faces > 0.07, "faces on {n}²: {faces}");
+        eprintln!("anisotropy on {n}²: Euclidean {euclid:.4} ({steps} steps), chamfer {chamfer:.4}, faces {faces:.4}");
     }
 }
 
@@ -231,6 +232,7 @@ fn euclidean_colony_with_diffusion_stays_round() {
     // radius the rim's randomness is of the chamfer octagon's size).
     let (euclid, steps) = grow(PushPaths::Euclidean);
     assert!(euclid < 0.02, "Euclidean: anisotropy {euclid} after {steps} steps");
+    eprintln!("anisotropy with diffusion: Euclidean {euclid:.4} after {steps} steps");
     let (faces, steps) = grow(PushPaths::Faces);
     assert!(faces > 0.06, "faces: anisotropy {faces} after {steps} steps");
 }

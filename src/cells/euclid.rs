@@ -15,9 +15,9 @@
 //! occupied tiles by the ten lattice moves of the chamfer mode (faces and
 //! in-plane diagonals): a tile `y` next to a tile `b` takes `s(b)` when
 //! `|y − s(b)|²` is smaller than its own and larger than `d²(b)` (the *chain
-//! rule*). The propagation runs in order of `d²` (a binary heap keyed by
-//! `(d², tile)`, so ties resolve by tile index and the field is the same
-//! for the same colony). Because of the chain rule every tile off the
+//! rule*). The propagation runs in order of `d²` (a queue popping
+//! `(d², tile)` in increasing order, so ties resolve by tile index and the
+//! field is the same for the same colony: [`SquareQueue`]). Because of the chain rule every tile off the
 //! interface has a *parent*, a neighbour with the same `s` and a smaller
 //! `d²`, so descending parents reaches `s(b)`: this is the push path.
 //!
@@ -58,6 +58,116 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
+
+/// Largest `horizon²` for which [`SquareQueue`] keeps one bucket per `d²`
+/// (a horizon of 256 tiles; beyond it the queue is a binary heap).
+const BUCKET_LIMIT: u32 = 1 << 16;
+
+/// Priority queue of `(d², tile)` popping the smallest pair first, as a
+/// binary heap of the pairs would (ties by tile index), but with one bucket
+/// per integer `d²` up to the horizon (Dial 1969) and a bitmap of the
+/// non-empty ones: a push is O(1), a pop finds the next bucket by a
+/// bit scan and sorts each bucket once when its turn comes. The
+/// propagation pushes only keys above the one popped, so a bucket being
+/// popped rarely gains entries (kept sorted when it does). Falls back to
+/// the heap for horizons beyond [`BUCKET_LIMIT`], where the buckets would
+/// not pay for their memory.
+#[derive(Clone, Debug, Default)]
+struct SquareQueue {
+    /// One bucket per `d²` (empty: heap mode).
+    buckets: Vec<Vec<u32>>,
+    /// Bit `k` set when bucket `k` is not empty.
+    bits: Vec<u64>,
+    /// No non-empty bucket below it.
+    cur: usize,
+    /// The bucket sorted for popping (descending, popped from the end), or `usize::MAX`.
+    sorted: usize,
+    len: usize,
+    heap: BinaryHeap<Reverse<(u32, u32)>>,
+}
+
+impl SquareQueue {
+    /// Empty, for keys up to `max_key`.
+    fn reset(&mut self, max_key: u32) {
+        self.heap.clear();
+        self.buckets.clear();
+        self.bits.clear();
+        if max_key <= BUCKET_LIMIT {
+            let n = max_key as usize + 1;
+            self.buckets.resize_with(n, Vec::new);
+            self.bits.resize(n.div_ceil(64), 0);
+        }
+        (self.cur, self.sorted, self.len) = (0, usize::MAX, 0);
+    }
+
+    /// Empties the queue (keeps the buffers).
+    fn clear(&mut self) {
+        self.heap.clear();
+        while self.len > 0 {
+            let k = self.next_bucket();
+            self.len -= self.buckets[k].len();
+            self.buckets[k].clear();
+            self.bits[k / 64] &= !(1 << (k % 64));
+        }
+        (self.cur, self.sorted) = (0, usize::MAX);
+    }
+
+    #[inline]
+    fn push(&mut self, key: u32, item: u32) {
+        if self.buckets.is_empty() {
+            self.heap.push(Reverse((key, item)));
+            return;
+        }
+        let k = key as usize;
+        let b = &mut self.buckets[k];
+        if k == self.sorted {
+            // Keep the bucket being popped in descending order.
+            let at = b.partition_point(|&x| x > item);
+            b.insert(at, item);
+        } else {
+            b.push(item);
+        }
+        self.bits[k / 64] |= 1 << (k % 64);
+        self.cur = self.cur.min(k);
+        self.len += 1;
+    }
+
+    /// The lowest non-empty bucket (the queue must not be empty).
+    #[inline]
+    fn next_bucket(&mut self) -> usize {
+        let mut w = self.cur / 64;
+        let mut word = self.bits[w] & (!0u64 << (self.cur % 64));
+        while word == 0 {
+            w += 1;
+            word = self.bits[w];
+        }
+        self.cur = w * 64 + word.trailing_zeros() as usize;
+        self.cur
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<(u32, u32)> {
+        if self.buckets.is_empty() {
+            return self.heap.pop().map(|Reverse(e)| e);
+        }
+        if self.len == 0 {
+            return None;
+        }
+        let k = self.next_bucket();
+        let b = &mut self.buckets[k];
+        if self.sorted != k {
+            b.sort_unstable_by(|x, y| y.cmp(x));
+            self.sorted = k;
+        }
+        let item = b.pop().expect("a set bit marks a non-empty bucket");
+        if b.is_empty() {
+            self.bits[k / 64] &= !(1 << (k % 64));
+            self.sorted = usize::MAX;
+        }
+        self.len -= 1;
+        Some((k as u32, item))
+    }
+}
 
 /// No interface tile (outside the graph, cut off, or beyond the horizon).
 pub const NONE: u32 = u32::MAX;
@@ -106,7 +216,7 @@ pub struct EuclidField {
     off: Vec<Off>,
     /// Largest `d²` kept (`max_push²`).
     horizon2: u32,
-    heap: BinaryHeap<Reverse<(u32, u32)>>,
+    heap: SquareQueue,
     /// Cleared tiles of the current repair round.
     affected: Vec<u32>,
     /// Flood stack: `(tile, its offset before clearing)`.
@@ -169,14 +279,14 @@ impl EuclidField {
         let n = c.state.len();
         self.off.clear();
         self.off.resize(n, NO);
-        self.heap.clear();
+        self.heap.reset(self.horizon2);
         for b in 0..n {
             if supported_empty(c, b) {
                 self.off[b] = [0; 3];
                 let mut next = false;
                 for_moves(c, b as u32, coords(c, b as u32), |z, _| next |= c.state[z as usize].occupied());
                 if next {
-                    self.heap.push(Reverse((0, b as u32)));
+                    self.heap.push(0, b as u32);
                 }
             }
         }
@@ -186,7 +296,7 @@ impl EuclidField {
     /// Propagates the queued tiles (module docs), recording the tiles that
     /// move to a nearer interface tile when `record`.
     fn propagate(&mut self, c: &Colony, record: bool) {
-        while let Some(Reverse((k, b))) = self.heap.pop() {
+        while let Some((k, b)) = self.heap.pop() {
             let o = self.off[b as usize];
             if norm2(o) != k {
                 continue;
@@ -202,7 +312,7 @@ impl EuclidField {
                         switched.push((y, old));
                     }
                     off[yu] = oy;
-                    heap.push(Reverse((cand, y)));
+                    heap.push(cand, y);
                 }
             });
         }
@@ -278,7 +388,7 @@ impl EuclidField {
             });
             if best <= h2 {
                 off[y as usize] = bo;
-                heap.push(Reverse((best, y)));
+                heap.push(best, y);
             }
         }
     }
@@ -301,7 +411,7 @@ impl EuclidField {
             });
             if best <= self.horizon2 && best < norm2(self.off[a as usize]) {
                 self.off[a as usize] = bo;
-                self.heap.push(Reverse((best, a)));
+                self.heap.push(best, a);
             }
         }
         self.affected.clear();
@@ -319,7 +429,7 @@ impl EuclidField {
             let u = t + 1;
             debug_assert!(supported_empty(c, u));
             self.off[u] = [0; 3];
-            self.heap.push(Reverse((0, u as u32)));
+            self.heap.push(0, u as u32);
             self.settle(c);
         }
         // Then the increase: what is left of t's region.
@@ -410,5 +520,56 @@ impl EuclidField {
             path.push(b);
         }
         Some(norm2(o0))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SquareQueue;
+    use rand::{Rng, SeedableRng};
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+
+    #[test]
+    fn square_queue_pops_like_the_binary_heap_of_the_pairs() {
+        // Bucket mode (keys up to 400) and heap mode (keys up to 2¹⁷), with
+        // pushes above the popped key (the propagation), occasional pushes
+        // at it, batches of arbitrary keys into an empty queue (the seeds)
+        // and clears.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for max_key in [400u32, 1 << 17] {
+            let mut q = SquareQueue::default();
+            q.reset(max_key);
+            let mut heap = BinaryHeap::new();
+            let mut popped = 0;
+            for round in 0..200 {
+                if round % 50 == 49 {
+                    q.clear();
+                    heap.clear();
+                }
+                for _ in 0..rng.random_range(1..20) {
+                    let e = (rng.random_range(0..=max_key), rng.random_range(0..50u32));
+                    q.push(e.0, e.1);
+                    heap.push(Reverse(e));
+                }
+                while let Some(e) = q.pop() {
+                    assert_eq!(Some(Reverse(e)), heap.pop(), "round {round}");
+                    popped += 1;
+                    for _ in 0..rng.random_range(0..3) {
+                        let k = (e.0 + rng.random_range(0..30)).min(max_key);
+                        let f = (k, rng.random_range(0..50u32));
+                        q.push(f.0, f.1);
+                        heap.push(Reverse(f));
+                    }
+                    if heap.len() > 300 {
+                        break;
+                    }
+                }
+            }
+            while let Some(e) = q.pop() {
+                assert_eq!(Some(Reverse(e)), heap.pop());
+            }
+            assert!(heap.is_empty() && popped > 2000, "{popped}");
+        }
     }
 }

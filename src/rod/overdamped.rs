@@ -5,11 +5,13 @@
 //!
 //! with Cox's coefficients (or the damping rate) as the drag per node
 //! ([`super::world::DragField`]), F the elastic and external forces and G
-//! the inextensibility and wall constraint forces (Autrusson, Guglielmini,
-//! Lecuyer, Rusconi & Stone 2011, eq. 2.3, in discrete form).
+//! the inextensibility and wall constraint forces (the resistive-force form
+//! of slender-body theory used by Autrusson, Guglielmini, Lecuyer, Rusconi &
+//! Stone 2011 for streamers, in discrete form).
 //!
 //! Bending is stiff: explicitly the step would be limited to
-//! `h < c Δ³/(16α)` per node (1e-9 for the corner thread). The step is
+//! `h < c Δ³/(16α)` per node (8e-10 for `streamer_overdamped`, 5e-7 for
+//! `corner_flow_overdamped`). The step is
 //! linearly implicit in a stabiliser S, the Hessian of the linearised
 //! bending energy `Σᵢ α |dᵢ|²/ℓ̄ᵢ`, `dᵢ = (xᵢ₊₁ − xᵢ)/lᵢ − (xᵢ − xᵢ₋₁)/lᵢ₋₁`
 //! (the turning angle at node i to first order):

@@ -17,7 +17,7 @@
 //! `|y − s(b)|²` is smaller than its own and larger than `d²(b)` (the *chain
 //! rule*). The propagation runs in order of `d²` (a queue popping
 //! `(d², tile)` in increasing order, so ties resolve by tile index and the
-//! field is the same for the same colony: [`SquareQueue`]). Because of the chain rule every tile off the
+//! field is the same for the same colony: `SquareQueue`). Because of the chain rule every tile off the
 //! interface has a *parent*, a neighbour with the same `s` and a smaller
 //! `d²`, so descending parents reaches `s(b)`: this is the push path.
 //!

@@ -128,24 +128,32 @@ pub fn end_reaction(w: &RodWorld, start: bool) -> Option<EndReaction> {
         let need = rod.mass[i] * a - w.force[i] - drag - constraint_force(w, i);
         *rk = need - rod.dof[i].project(need);
     }
-    let (i0, i1) = (held_node(start, 0, n), held_node(start, 1, n));
-    let point = if held == 2 { 0.5 * (x[i0] + x[i1]) } else { x[i0] };
-    // The end edge, pointing out of the rod.
-    let outward = (x[i0] - x[i1]).normalize_or_zero();
-    let torque = match (start, rod.clamp_start, rod.clamp_end) {
-        (true, Some(_), _) => w.clamp_torques[0],
-        (false, _, Some(_)) => w.clamp_torques[1],
-        _ => 0.0,
-    };
-    // ∂E/∂θ is about the edge's tangent (start → end): −outward at the start.
-    let tangent = if start { -outward } else { outward };
-    let mut moment = torque * tangent;
+    let (point, outward, mut moment) = end_frame(w, x, start, held);
     let mut force = DVec3::ZERO;
     for (k, rk) in r.iter().enumerate().take(held) {
         force += *rk;
         moment += (x[held_node(start, k, n)] - point).cross(*rk);
     }
     Some(EndReaction { force, moment, point, outward })
+}
+
+/// The reaction point of a held end at positions `x` (the clamp point, or
+/// the held node), its end edge pointing out of the rod, and the clamp's
+/// twisting moment about the edge's tangent (start → end, so −outward at
+/// the start; ∂E/∂θ).
+fn end_frame(w: &RodWorld, x: &[DVec3], start: bool, held: usize) -> (DVec3, DVec3, DVec3) {
+    let rod = &w.rod;
+    let n = rod.nodes();
+    let (i0, i1) = (held_node(start, 0, n), held_node(start, 1, n));
+    let point = if held == 2 { 0.5 * (x[i0] + x[i1]) } else { x[i0] };
+    let outward = (x[i0] - x[i1]).normalize_or_zero();
+    let torque = match (start, rod.clamp_start, rod.clamp_end) {
+        (true, Some(_), _) => w.clamp_torques[0],
+        (false, _, Some(_)) => w.clamp_torques[1],
+        _ => 0.0,
+    };
+    let tangent = if start { -outward } else { outward };
+    (point, outward, torque * tangent)
 }
 
 /// Without inertia the rod's forces balance at every instant, so the one
@@ -155,21 +163,12 @@ pub fn end_reaction(w: &RodWorld, start: bool) -> Option<EndReaction> {
 /// are held (the balance does not split between them).
 fn overdamped_reaction(w: &RodWorld, start: bool, held: usize) -> Option<EndReaction> {
     let rod = &w.rod;
-    let n = rod.nodes();
     if held_count(&rod.dof, !start) > 0 {
         return None;
     }
     let x = &rod.x;
-    let (i0, i1) = (held_node(start, 0, n), held_node(start, 1, n));
-    let point = if held == 2 { 0.5 * (x[i0] + x[i1]) } else { x[i0] };
-    let outward = (x[i0] - x[i1]).normalize_or_zero();
-    let torque = match (start, rod.clamp_start, rod.clamp_end) {
-        (true, Some(_), _) => w.clamp_torques[0],
-        (false, _, Some(_)) => w.clamp_torques[1],
-        _ => 0.0,
-    };
-    let tangent = if start { -outward } else { outward };
-    let (mut force, mut moment) = (DVec3::ZERO, torque * tangent);
+    let (point, outward, mut moment) = end_frame(w, x, start, held);
+    let mut force = DVec3::ZERO;
     for (j, ((xj, vj), fj)) in x.iter().zip(&rod.v).zip(&w.force).enumerate() {
         let drag = w.drag.as_ref().map_or(DVec3::ZERO, |d| d.force(j, *vj));
         let f = -(*fj + drag);

@@ -70,6 +70,12 @@ pub struct Level {
     pub f: Vec<f64>,
     /// Residual scratch.
     pub r: Vec<f64>,
+    /// Per column `j·nx + i`: one past its highest unknown (0 for a column
+    /// with none). The passes stop there: above it a column is air, whose
+    /// unknowns stay 0 and whose faces carry nothing, so the results are
+    /// the same bits as visiting every tile. Set by
+    /// [`Multigrid::build_coarse`] with the other coefficients.
+    pub top: Vec<u32>,
 }
 
 impl Level {
@@ -90,6 +96,15 @@ impl Level {
             u: vec![0.0; n],
             f: vec![0.0; n],
             r: vec![0.0; n],
+            top: vec![0; nx * ny],
+        }
+    }
+
+    /// Recomputes [`Level::top`] from the mask.
+    pub fn update_tops(&mut self) {
+        let nz = self.nz;
+        for (t, col) in self.top.iter_mut().zip(self.mask.chunks_exact(nz)) {
+            *t = col.iter().rposition(|&m| m).map_or(0, |k| k as u32 + 1);
         }
     }
 
@@ -174,10 +189,12 @@ impl Level {
     fn residual_row(&self, j: usize, out: &mut [f64]) {
         let nz = self.nz;
         for i in 0..self.nx {
-            for k in 0..nz {
+            let top = self.top[j * self.nx + i] as usize;
+            for k in 0..top {
                 let p = (j * self.nx + i) * nz + k;
                 out[i * nz + k] = if self.mask[p] { self.residual_at(i, j, p, k) } else { 0.0 };
             }
+            out[i * nz + top..(i + 1) * nz].fill(0.0);
         }
     }
 
@@ -244,6 +261,7 @@ impl Multigrid {
     /// (call after the fine mask or coefficients changed).
     pub fn build_coarse(&mut self) {
         let parallel = self.parallel;
+        self.levels[0].update_tops();
         self.levels[0].update_dfaces(parallel);
         for l in 1..self.levels.len() {
             let (fine_part, coarse_part) = self.levels.split_at_mut(l);
@@ -330,7 +348,7 @@ fn for_children_of_row(fl: &Level, jc: usize, mut add: impl FnMut(usize, usize, 
         for i in 0..fl.nx {
             let bf = (j * fl.nx + i) * nz;
             let q = (i / 2) * nz;
-            for k in 0..nz {
+            for k in 0..fl.top[j * fl.nx + i] as usize {
                 if fl.mask[bf + k] {
                     add(bf + k, q + k, [i, j, k]);
                 }
@@ -396,6 +414,7 @@ fn coarsen(fl: &Level, cl: &mut Level, parallel: bool) {
         row.fill(false);
         for_children_of_row(fl, jc, |_, q, _| row[q] = true);
     });
+    cl.update_tops();
     coarsen_sum(fl, &fl.cx, &mut cl.cx, csy, 0.5, Faces::CrossX, parallel);
     coarsen_sum(fl, &fl.cy, &mut cl.cy, csy, 0.5, Faces::CrossY, parallel);
     coarsen_sum(fl, &fl.cz, &mut cl.cz, csy, 1.0, Faces::All, parallel);
@@ -409,8 +428,8 @@ fn coarsen(fl: &Level, cl: &mut Level, parallel: bool) {
 fn prolong_add(cl: &Level, fl: &mut Level, parallel: bool) {
     let nz = fl.nz;
     let (fnx, sy) = (fl.nx, fl.row_len());
-    let Level { mask, u, .. } = fl;
-    let mask = &*mask;
+    let Level { mask, u, top, .. } = fl;
+    let (mask, top) = (&*mask, &*top);
     for_rows(u, sy, parallel, |j, row| {
         let jc = j / 2;
         let jn = if j % 2 == 0 { jc.checked_sub(1) } else { Some(jc + 1).filter(|&v| v < cl.ny) };
@@ -425,7 +444,7 @@ fn prolong_add(cl: &Level, fl: &mut Level, parallel: bool) {
                 (Some(iv), Some(jv)) => Some((jv * cl.nx + iv) * nz),
                 _ => None,
             };
-            for k in 0..nz {
+            for k in 0..top[j * fnx + i] as usize {
                 if !mask[bf + k] {
                     continue;
                 }

@@ -20,6 +20,13 @@
 //! copies taken at the start. Every column solve therefore sees exactly the
 //! values the serial sweep gives it, and the result is bit for bit the same
 //! for any number of threads.
+//!
+//! # Air above the columns
+//! A column is solved up to its highest unknown ([`Level::top`]): the tiles
+//! above are air, their rows the identity with right-hand side 0 and their
+//! faces 0, so leaving them out changes no value (the Thomas recurrences
+//! start from the same `+0`). Outside the colony 8 of the benchmark's 14
+//! tiles per column are air.
 
 use super::multigrid::Level;
 use super::rows::use_pool;
@@ -39,6 +46,7 @@ struct Coefs<'a> {
     nx: usize,
     nz: usize,
     mask: &'a [bool],
+    top: &'a [u32],
     cx: &'a [f64],
     cy: &'a [f64],
     cz: &'a [f64],
@@ -66,9 +74,10 @@ impl Coefs<'_> {
         let q = i * nz;
         let (left, right) = (i > 0, i + 1 < self.nx);
         let (down, up) = (!around.prev.is_empty(), !around.next.is_empty());
+        let top = self.top[j * self.nx + i] as usize;
         let mut prev_c = 0.0;
         let mut prev_d = 0.0;
-        for k in 0..nz {
+        for k in 0..top {
             let p = base + k;
             let (a, b, c, d) = if self.mask[p] {
                 // Σ c_f u_q over the in-plane faces, in the order +x, −x, +y, −y.
@@ -100,7 +109,7 @@ impl Coefs<'_> {
             row[q + k] = prev_d;
         }
         let mut next = 0.0;
-        for k in (0..nz).rev() {
+        for k in (0..top).rev() {
             let v = row[q + k] - cp[k] * next;
             row[q + k] = v;
             next = v;
@@ -115,21 +124,22 @@ impl Coefs<'_> {
         let sy = self.nx * nz;
         let base = (j * self.nx + i) * nz;
         let q = i * nz;
-        let col = base..base + nz;
+        let top = self.top[j * self.nx + i] as usize;
+        let col = base..base + top;
         let (mask, f, dfaces, sigma) =
             (&self.mask[col.clone()], &self.f[col.clone()], &self.dfaces[col.clone()], &self.sigma[col.clone()]);
         let (cz, cx, cy) = (&self.cz[col.clone()], &self.cx[col.clone()], &self.cy[col]);
-        let cxl = &self.cx[base - nz..base];
-        let cyd = &self.cy[base - sy..base - sy + nz];
-        let (ud, uu) = (&around.prev[q..q + nz], &around.next[q..q + nz]);
+        let cxl = &self.cx[base - nz..base - nz + top];
+        let cyd = &self.cy[base - sy..base - sy + top];
+        let (ud, uu) = (&around.prev[q..q + top], &around.next[q..q + top]);
         let (lpart, rest) = row.split_at_mut(q);
         let (me, rpart) = rest.split_at_mut(nz);
-        let (ul, ur) = (&lpart[q - nz..], &rpart[..nz]);
-        let cp = &mut cp[..nz];
+        let (me, ul, ur) = (&mut me[..top], &lpart[q - nz..q - nz + top], &rpart[..top]);
+        let cp = &mut cp[..top];
         let mut prev_c = 0.0;
         let mut prev_d = 0.0;
         let mut below = 0.0; // −cz of the face below
-        for k in 0..nz {
+        for k in 0..top {
             let c = if k + 1 < nz { -cz[k] } else { 0.0 };
             let (a, b, c, d) = if mask[k] {
                 let mut s = 0.0;
@@ -150,7 +160,7 @@ impl Coefs<'_> {
             me[k] = prev_d;
         }
         let mut next = 0.0;
-        for k in (0..nz).rev() {
+        for k in (0..top).rev() {
             let v = me[k] - cp[k] * next;
             me[k] = v;
             next = v;
@@ -222,9 +232,9 @@ fn sweep_block(
 /// One red–black z-line Gauss–Seidel sweep of `l`, on the rayon pool when
 /// `parallel` and the level is large (the result does not depend on it).
 pub fn sweep(l: &mut Level, scratch: &mut SweepScratch, parallel: bool) {
-    let Level { nx, ny, nz, mask, cx, cy, cz, dfaces, sigma, f, u, .. } = l;
+    let Level { nx, ny, nz, mask, top, cx, cy, cz, dfaces, sigma, f, u, .. } = l;
     let (nx, ny, nz) = (*nx, *ny, *nz);
-    let co = Coefs { nx, nz, mask, cx, cy, cz, dfaces, sigma, f };
+    let co = Coefs { nx, nz, mask, top, cx, cy, cz, dfaces, sigma, f };
     let sy = nx * nz;
     let threads = if use_pool(parallel, u.len()) { rayon::current_num_threads() } else { 1 };
     let per_block = ny.div_ceil(threads.clamp(1, (ny / 4).max(1)));

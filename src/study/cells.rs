@@ -7,12 +7,21 @@
 //!   The error is proportional to the residual the solve leaves, which is
 //!   below the tolerance by up to the factor one V-cycle gains (about 10):
 //!   order at least 1, with steps.
+//! - `cells.tol (warm, 8 steps)`: what the rules see in a run. The
+//!   benchmark colony is grown 8 steps with the solves at that tolerance,
+//!   each warm-started from the step before, then the next step's nutrient
+//!   and waste solves (from the fields those steps left, at the same
+//!   tolerance) are compared with the same solves converged to 1e-13 on
+//!   the same colony. The time is the median wall time of the 8 automaton
+//!   steps, so it includes the rules and shows what the tolerance saves
+//!   in a whole step. (1e-7 is not in the list: on this colony it takes
+//!   the same V-cycles as 1e-6, a repeated point.)
 //! - `cells.ensemble`: `ε^{0,av}_xx` averaged over N members from the same
 //!   configuration, against an independent average over N_ref members.
 //!   Monte Carlo: the RMS error falls as N^{-1/2} (order 1/2 in 1/N) until N
 //!   nears N_ref.
 
-use super::timing::time_repeats;
+use super::timing::{Timing, time_repeats};
 use super::{Sample, StudyError, StudyOptions, StudyReport, Sweep, model_error};
 use crate::cells::bench::bench_params;
 use crate::cells::ensemble::ensemble_strain;
@@ -66,6 +75,71 @@ fn tol_sweep(opts: &StudyOptions, s: &CellsPipeline) -> Result<Sweep, StudyError
     })
 }
 
+/// Growth steps before the warm-start error is measured.
+const WARM_STEPS: usize = 8;
+
+/// Max error of the next step's solves at `s`'s tolerance, warm-started
+/// from its fields, against converged ones on the same colony:
+/// `max(|Δc_n|/c_reservoir, |Δc_w|/max c_w)`.
+fn warm_error(s: &CellsPipeline) -> f64 {
+    let p = s.params();
+    let tight = CellsParams { tol: 1e-13, max_cycles: 10_000, ..p.clone() };
+    let mut warm = s.chemistry().clone();
+    warm.set_geometry(s.colony(), p);
+    let mut exact = warm.clone();
+    warm.solve_nutrient(p);
+    exact.solve_nutrient(&tight);
+    let mut err = max_abs_diff(&warm.c_n, &exact.c_n) / p.c_reservoir;
+    if p.k_w > 0.0 {
+        warm.solve_waste(p);
+        exact.solve_waste(&tight);
+        let scale = exact.c_w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if scale > 0.0 {
+            err = err.max(max_abs_diff(&warm.c_w, &exact.c_w) / scale);
+        }
+    }
+    err
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+const WARM_KNOB: &str = "cells.tol (warm, 8 steps)";
+
+fn warm_sweep(opts: &StudyOptions) -> Result<Sweep, StudyError> {
+    let n = if opts.quick { 32 } else { 64 };
+    let tols: &[f64] = if opts.quick { &[1e-3, 1e-4, 1e-6] } else { &[1e-2, 1e-3, 1e-4, 1e-5, 1e-6] };
+    let mut samples = Vec::new();
+    for &tol in tols {
+        let p = CellsParams { tol, ..bench_params(n, 8) };
+        let fail = |what: &'static str| move |e| model_error("cells", WARM_KNOB, tol, format!("{what}: {e}"));
+        let mut s = CellsPipeline::new(&p, 11).map_err(fail("setup"))?;
+        let mut per_step = Vec::with_capacity(WARM_STEPS);
+        for _ in 0..WARM_STEPS {
+            let t0 = std::time::Instant::now();
+            s.step().map_err(fail("step"))?;
+            per_step.push(t0.elapsed().as_secs_f64());
+        }
+        let time = Timing::of(per_step).ok_or_else(|| model_error("cells", WARM_KNOB, tol, "no steps"))?;
+        let err = warm_error(&s);
+        if !err.is_finite() {
+            return Err(model_error("cells", WARM_KNOB, tol, "non-finite field"));
+        }
+        samples.push(Sample { setting: tol, h: tol, error: err, time });
+    }
+    Ok(Sweep {
+        knob: WARM_KNOB.into(),
+        h_label: "tol".into(),
+        theory_order: 1.0,
+        theory_note: "as cells.tol, from warm starts: ≥ 1".into(),
+        tolerance: TOLERANCE_TOL,
+        floor: 1e-12,
+        order_is_lower_bound: true,
+        samples,
+    })
+}
+
 fn ensemble_sweep(opts: &StudyOptions, s: &CellsPipeline) -> Result<Sweep, StudyError> {
     let start = s.ensemble_start();
     let n_ref = if opts.quick { 128 } else { 1024 };
@@ -96,7 +170,7 @@ fn ensemble_sweep(opts: &StudyOptions, s: &CellsPipeline) -> Result<Sweep, Study
 /// Runs the cells study.
 pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
     let s = scene(opts)?;
-    let sweeps = vec![tol_sweep(opts, &s)?, ensemble_sweep(opts, &s)?];
+    let sweeps = vec![tol_sweep(opts, &s)?, warm_sweep(opts)?, ensemble_sweep(opts, &s)?];
     let d = CellsParams::default();
     Ok(StudyReport {
         name: "cells".into(),
@@ -104,10 +178,12 @@ pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
             "benchmark colony ({}², 8 layers over 6 of agar, disc inoculum), after 8 automaton steps",
             s.params().nx
         ),
-        error: "cells.tol: max |c_n − c_n,ref|/c_reservoir; cells.ensemble: RMS(ε_xx − ε_xx,ref)/RMS(ε_xx,ref)".into(),
+        error: "cells.tol: max |c_n − c_n,ref|/c_reservoir; cells.tol (warm): the same, and max |c_w − c_w,ref|/max c_w,ref, \
+                after 8 steps at that tolerance; cells.ensemble: RMS(ε_xx − ε_xx,ref)/RMS(ε_xx,ref)".into(),
         sweeps,
         preset_defaults: vec![
             ("cells.tol".into(), format!("{:e}", d.tol)),
+            (WARM_KNOB.into(), format!("{:e}", d.tol)),
             ("cells.ensemble".into(), "16 (cells_fig8)".into()),
         ],
         wall_s: 0.0,

@@ -276,11 +276,18 @@ fn a_wrinkle_recording_holds_the_surface_mesh_images_and_wrinkle_metrics() {
     let c = read_rrd(&rrd).expect("decoding the recording");
     let in_plane =
         ["strain_xx", "strain_yy", "strain_xy", "stress_xx", "stress_yy", "stress_xy"].map(|f| format!("plate/{f}"));
-    let fixed = ["plate/surface", "plate/height", "plate/residual_xx", "metrics/max_abs_xi", "metrics/wrinkles_r50"];
+    let fixed = ["plate/surface", "plate/height", "metrics/max_abs_xi", "metrics/wrinkles_r50"];
+    let entity = |path: &str| {
+        c.entity(path).unwrap_or_else(|| panic!("missing {path}: {:?}", c.entities.keys().collect::<Vec<_>>()))
+    };
     for path in fixed.iter().copied().chain(in_plane.iter().map(String::as_str)) {
-        let e = c.entity(path).unwrap_or_else(|| panic!("missing {path}: {:?}", c.entities.keys().collect::<Vec<_>>()));
-        assert_eq!(e.steps.len(), 3, "{path}: frames at 0, 20, 40");
+        assert_eq!(entity(path).steps.len(), 3, "{path}: frames at 0, 20, 40");
     }
+    // The grid's triangles once, as static data; the frames move the vertices.
+    assert_eq!(entity("plate/surface").static_rows, 1, "static triangles");
+    // The film alone never changes its residual strain: one image, at step 0.
+    let residual = entity("plate/residual_xx");
+    assert_eq!(residual.steps.iter().copied().collect::<Vec<_>>(), vec![0], "residual strain logged once");
     for view in ["film", "height ξ", "max |ξ|", "radial wrinkles", "strain ε_xx", "stress σ_xy"] {
         assert!(c.blueprint_strings.contains(view), "no view {view:?}: {:?}", c.blueprint_strings);
     }

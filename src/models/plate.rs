@@ -31,6 +31,10 @@ pub struct PlateModel {
     /// at the first frame where the field is non-zero (0 = not yet fixed);
     /// with the automaton, widened whenever a frame exceeds it.
     ranges: [f64; 6],
+    /// The residual strain image last logged: it is logged again only when
+    /// it changed (the film alone never changes it; a coupled scene does at
+    /// every coupling).
+    logged_residual: Option<Field2>,
 }
 
 /// In-plane fields logged as images: total strain (eq. `strain`,
@@ -91,7 +95,7 @@ impl PlateModel {
         }
         let spec = p.residual.clone().unwrap_or(ResidualStrainSpec::None);
         let plate = PlatePipeline::new(&params, spec, p.seed).map_err(|e| BuildError::Setup(e.to_string()))?;
-        let mut m = Self { plate, cells, coupling, steps: 0, dx: params.dx, ranges: [0.0; 6] };
+        let mut m = Self { plate, cells, coupling, steps: 0, dx: params.dx, ranges: [0.0; 6], logged_residual: None };
         m.couple().map_err(|e| BuildError::Setup(e.message))?;
         // After the automaton's first footprint: the colony's water starts there.
         if scene.has(Effect::Poroelastic)
@@ -192,15 +196,19 @@ impl Model for PlateModel {
             let z_scale = 0.1 * self.plate.params().n as f64 * self.dx / r;
             let mesh = self.plate.surface_mesh(stride, z_scale);
             let colors = mesh.positions.iter().map(|p| heat(0.5 + 0.5 * p[2] / (r * z_scale))).collect();
+            // The triangles are static items: a frame updates the vertices.
             items.push(Item::Mesh {
                 path: "plate/surface".into(),
                 positions: mesh.positions.iter().map(|p| [p[0] as f32, p[1] as f32, p[2] as f32]).collect(),
-                triangles: mesh.triangles,
+                triangles: Vec::new(),
                 colors,
             });
         }
-        if let Some(f) = self.field("residual_xx") {
+        if let Some(f) = self.field("residual_xx")
+            && self.logged_residual.as_ref() != Some(f)
+        {
             items.push(symmetric_image("plate/residual_xx", f, abs_max(f, 1e-12)));
+            self.logged_residual = Some(f.clone());
         }
         // A range fixed for the run keeps the colours comparable between
         // frames (relaxation and wrinkling change the extremes); it is at
@@ -253,7 +261,14 @@ impl Model for PlateModel {
     }
 
     fn static_items(&self) -> Vec<Item> {
-        Vec::new()
+        let Some(xi) = self.field("xi") else { return Vec::new() };
+        let stride = (self.plate.params().n / 256).max(1);
+        vec![Item::Mesh {
+            path: "plate/surface".into(),
+            positions: Vec::new(),
+            triangles: crate::plate::mesh::surface_triangles(xi.nx, xi.ny, stride),
+            colors: Vec::new(),
+        }]
     }
 
     fn layout(&self) -> Layout {

@@ -25,6 +25,14 @@ pub fn surface_mesh(xi: &Field2, stride: usize, z_scale: f64) -> SurfaceMesh {
             positions.push([i as f64 * xi.dx, j as f64 * xi.dx, z_scale * xi.get(i, j)]);
         }
     }
+    SurfaceMesh { positions, triangles: surface_triangles(xi.nx, xi.ny, s) }
+}
+
+/// The triangles of [`surface_mesh`] on an `nx × ny` field at `stride`
+/// (they depend on the grid only, so a recording logs them once).
+pub fn surface_triangles(nx: usize, ny: usize, stride: usize) -> Vec<[u32; 3]> {
+    let s = stride.max(1);
+    let (na, nb) = (nx.div_ceil(s), ny.div_ceil(s));
     let mut triangles = Vec::with_capacity(2 * na.saturating_sub(1) * nb.saturating_sub(1));
     for b in 0..nb.saturating_sub(1) {
         for a in 0..na.saturating_sub(1) {
@@ -36,7 +44,7 @@ pub fn surface_mesh(xi: &Field2, stride: usize, z_scale: f64) -> SurfaceMesh {
             triangles.push([v00, v11, v01]);
         }
     }
-    SurfaceMesh { positions, triangles }
+    triangles
 }
 
 #[cfg(test)]

@@ -83,9 +83,10 @@ pub enum Item {
     Mesh {
         /// Entity path.
         path: String,
-        /// Vertex positions.
+        /// Vertex positions, or empty to keep those logged before.
         positions: Vec<[f32; 3]>,
-        /// Triangles.
+        /// Triangles, or empty to keep those logged before (a static item
+        /// holds a fixed grid's triangles once; frames update the vertices).
         triangles: Vec<[u32; 3]>,
         /// Per-vertex colours, or empty.
         colors: Vec<Rgba>,

@@ -384,7 +384,15 @@ fn log_item(rec: &RecordingStream, item: &Item, is_static: bool) {
             emit(rec, path, &a, is_static)
         }
         Item::Mesh { positions, triangles, colors, .. } => {
-            let mut a = rerun::Mesh3D::new(positions.iter().copied()).with_triangle_indices(triangles.iter().copied());
+            // Only the parts given: the rest stays as logged before (static
+            // triangles with per-frame vertices, for instance).
+            let mut a = rerun::Mesh3D::update_fields();
+            if !positions.is_empty() {
+                a = a.with_vertex_positions(positions.iter().copied());
+            }
+            if !triangles.is_empty() {
+                a = a.with_triangle_indices(triangles.iter().copied());
+            }
             if !colors.is_empty() {
                 a = a.with_vertex_colors(
                     colors.iter().map(|c| rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])),

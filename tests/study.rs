@@ -16,6 +16,12 @@ fn quick(which: Which) -> StudyReport {
 /// whose error is below its sweep's tolerance, for every sweep.
 fn check(r: &StudyReport, slack: f64) {
     for sw in &r.sweeps {
+        if sw.theory_order == 0.0 {
+            // A method exact for the study's case: every error at round-off, whatever the setting.
+            let worst = sw.samples.iter().map(|s| s.error).fold(0.0, f64::max);
+            assert!(worst <= sw.floor, "{} {}: exact in theory, worst error {worst:e}", r.name, sw.knob);
+            continue;
+        }
         let p = sw.observed_order().unwrap_or_else(|| panic!("{}: no order", sw.knob));
         let errors: Vec<f64> = sw.samples.iter().map(|s| s.error).collect();
         assert!(
@@ -47,7 +53,7 @@ fn rod_orders_match_theory() {
 }
 
 #[test]
-fn plate_time_step_is_first_order() {
+fn plate_time_step_is_first_order_and_the_exponential_stepper_exact() {
     check(&quick(Which::Plate), 0.15);
 }
 

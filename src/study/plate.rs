@@ -6,14 +6,18 @@
 //! semi-implicit (IMEX Euler) step is first order in Δt; the stress
 //! stabiliser (`plate.stress_stab`), which keeps large steps stable in the
 //! nonlinear regime, adds a first-order term of its own, so both curves are
-//! shown. The grid is not swept: a single mode is represented exactly by
+//! shown. The exponential stepper (`plate.stepper = "exponential"`, ETD1
+//! about the mean stress) integrates this linear problem exactly: its
+//! curve sits at round-off at every Δt (the stabiliser acts on `σ − σ̄`,
+//! which is zero here), which is what "its onset selects λ_m at any Δt"
+//! rests on. The grid is not swept: a single mode is represented exactly by
 //! the spectral method (the error is round-off at any N); the cost per step
 //! against N is the `plate` criterion benchmark.
 
 use super::timing::time_repeats;
 use super::{Sample, StudyError, StudyOptions, StudyReport, Sweep, model_error};
 use crate::field::Field2;
-use crate::plate::{PlateParams, PlatePipeline, ResidualStrain};
+use crate::plate::{PlateParams, PlatePipeline, ResidualStrain, Stepper};
 use std::f64::consts::PI;
 
 /// Relative accuracy of the growth rate a recommended setting must reach.
@@ -25,8 +29,8 @@ const MODE: usize = 6;
 const T: f64 = 25.6;
 
 /// Measured growth rate of mode (MODE, 0) and the theoretical rate.
-pub fn growth_rate(dt: f64, stress_stab: f64) -> Result<(f64, f64), crate::plate::PlateError> {
-    let p = PlateParams { n: N, dt, noise: 0.0, parallel: false, stress_stab, ..PlateParams::default() };
+pub fn growth_rate(dt: f64, stress_stab: f64, stepper: Stepper) -> Result<(f64, f64), crate::plate::PlateError> {
+    let p = PlateParams { n: N, dt, noise: 0.0, parallel: false, stress_stab, stepper, ..PlateParams::default() };
     let sigma0 = 2.0 * p.groups(0.0).n_c / p.thickness;
     let res = ResidualStrain::uniaxial_stress(N, p.dx, sigma0, p.young, p.poisson);
     let mut s = PlatePipeline::new(&p, res, 0)?;
@@ -41,30 +45,47 @@ pub fn growth_rate(dt: f64, stress_stab: f64) -> Result<(f64, f64), crate::plate
     Ok((measured, p.growth_rate(sigma0 * p.thickness, k)))
 }
 
-fn dt_sweep(opts: &StudyOptions, stress_stab: f64) -> Result<Sweep, StudyError> {
+/// Errors of the exponential stepper at or below this are round-off.
+const EXACT_FLOOR: f64 = 1e-9;
+
+fn dt_sweep(opts: &StudyOptions, stress_stab: f64, stepper: Stepper) -> Result<Sweep, StudyError> {
     let dts: &[f64] = if opts.quick { &[3.2, 1.6, 0.8, 0.4] } else { &[6.4, 3.2, 1.6, 0.8, 0.4, 0.2, 0.1, 0.05] };
-    let knob = if stress_stab > 0.0 { "dt (stress_stab = 1)" } else { "dt (stress_stab = 0)" };
+    let exponential = stepper == Stepper::Exponential;
+    let knob = match (exponential, stress_stab > 0.0) {
+        (true, _) => "dt (exponential stepper)",
+        (false, true) => "dt (stress_stab = 1)",
+        (false, false) => "dt (stress_stab = 0)",
+    };
     let mut samples = Vec::new();
     for &dt in dts {
-        let (time, (meas, theory)) = time_repeats(opts.repeats, || growth_rate(dt, stress_stab))
+        let (time, (meas, theory)) = time_repeats(opts.repeats, || growth_rate(dt, stress_stab, stepper))
             .map_err(|e| model_error("plate", knob, dt, e))?;
         samples.push(Sample { setting: dt, h: dt, error: ((meas - theory) / theory).abs(), time });
     }
+    let (theory_order, theory_note, floor) = if exponential {
+        (0.0, "ETD1: exact for the linear problem under a uniform stress (round-off at any Δt)", EXACT_FLOOR)
+    } else {
+        (1.0, "IMEX Euler: stiff linear terms implicit, stresses explicit", 0.0)
+    };
     Ok(Sweep {
         tolerance: TOLERANCE,
-        floor: 0.0,
+        floor,
         order_is_lower_bound: false,
         knob: knob.into(),
         h_label: "Δt".into(),
-        theory_order: 1.0,
-        theory_note: "IMEX Euler: stiff linear terms implicit, stresses explicit".into(),
+        theory_order,
+        theory_note: theory_note.into(),
         samples,
     })
 }
 
 /// Runs the plate study.
 pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
-    let sweeps = vec![dt_sweep(opts, 1.0)?, dt_sweep(opts, 0.0)?];
+    let sweeps = vec![
+        dt_sweep(opts, 1.0, Stepper::Imex)?,
+        dt_sweep(opts, 0.0, Stepper::Imex)?,
+        dt_sweep(opts, 1.0, Stepper::Exponential)?,
+    ];
     let d = PlateParams::default();
     Ok(StudyReport {
         name: "plate".into(),
@@ -77,6 +98,7 @@ pub fn study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
         preset_defaults: vec![
             ("plate.dt".into(), format!("{} (default); the wrinkle presets set their own", d.dt)),
             ("plate.stress_stab".into(), format!("{}", d.stress_stab)),
+            ("plate.stepper".into(), format!("{:?} (default)", d.stepper).to_lowercase()),
         ],
         wall_s: 0.0,
         figures: Vec::new(),

@@ -206,6 +206,14 @@ pub struct DenoiseArgs {
     /// Iteration cap.
     #[arg(long, default_value_t = 1000)]
     pub max_iter: usize,
+    /// `split_bregman` or `chambolle_pock` (isotropic/anisotropic only).
+    #[arg(long, default_value = "split_bregman")]
+    pub solver: String,
+    /// Also stop once the certified RMS distance to the ROF minimiser is
+    /// at most this (checked every ~10% of the iterations; pass `--tol 0`
+    /// to stop on this alone).
+    #[arg(long)]
+    pub target_error: Option<f64>,
     /// Overwrite an existing output file.
     #[arg(long)]
     pub force: bool,

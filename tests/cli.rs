@@ -250,6 +250,21 @@ fn denoise_command_filters_a_file_and_rejects_bad_shapes() {
     let p = biofilm::denoise::TvParams { mu: 10.0, tol: 1e-6, ..Default::default() };
     let (lib, _) = biofilm::denoise::denoise(&noisy, &p).unwrap();
     assert!(out.rms_diff(&lib) < 1e-12);
+    // Chambolle–Pock to a certified accuracy, the same as the library call.
+    let cp = ["--solver", "chambolle_pock", "--tol", "0", "--target-error", "1e-3", "--force"];
+    let o = biofilm(&[&["denoise", input.to_str().unwrap(), output.to_str().unwrap()][..], &cp].concat());
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out_text = String::from_utf8_lossy(&o.stdout);
+    assert!(out_text.contains("Chambolle–Pock (converged)"), "{out_text}");
+    let p = biofilm::denoise::TvParams {
+        solver: biofilm::denoise::TvSolver::ChambollePock,
+        tol: 0.0,
+        target_error: Some(1e-3),
+        ..Default::default()
+    };
+    let (lib, r) = biofilm::denoise::denoise(&noisy, &p).unwrap();
+    assert!(r.error_bound.unwrap() <= 1e-3);
+    assert!(read_npy(&output).unwrap().rms_diff(&lib) < 1e-12);
     // Raw input with a wrong shape, a missing shape, an existing output.
     let raw = d.path().join("noisy.raw");
     biofilm::field_io::write_raw_f64(&raw, &noisy).unwrap();
@@ -259,6 +274,17 @@ fn denoise_command_filters_a_file_and_rejects_bad_shapes() {
         vec!["denoise", raw.to_str().unwrap(), out_raw.to_str().unwrap()],
         vec!["denoise", input.to_str().unwrap(), output.to_str().unwrap()],
         vec!["denoise", input.to_str().unwrap(), out_raw.to_str().unwrap(), "--method", "bogus"],
+        vec!["denoise", input.to_str().unwrap(), out_raw.to_str().unwrap(), "--solver", "bogus"],
+        vec!["denoise", input.to_str().unwrap(), out_raw.to_str().unwrap(), "--target-error", "0"],
+        vec![
+            "denoise",
+            input.to_str().unwrap(),
+            out_raw.to_str().unwrap(),
+            "--solver",
+            "chambolle_pock",
+            "--method",
+            "paper_1d",
+        ],
     ] {
         let o = biofilm(&args);
         assert_eq!(code(&o), 2, "{args:?}: {}", stderr(&o));

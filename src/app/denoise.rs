@@ -2,7 +2,7 @@
 
 use super::input;
 use crate::cli::DenoiseArgs;
-use crate::denoise::{TvMethod, TvParams};
+use crate::denoise::{TvMethod, TvParams, TvSolver};
 use crate::field_io;
 use anyhow::Result;
 use std::path::Path;
@@ -15,7 +15,21 @@ pub(super) fn denoise_file(a: &DenoiseArgs) -> Result<()> {
         "paper_1d" => TvMethod::Paper1d,
         m => return Err(input(format!("--method {m}: expected isotropic, anisotropic or paper_1d"))),
     };
-    let p = TvParams { method, mu: a.mu, lambda: a.lambda, tol: a.tol, max_iter: a.max_iter, ..TvParams::default() };
+    let solver = match a.solver.as_str() {
+        "split_bregman" => TvSolver::SplitBregman,
+        "chambolle_pock" => TvSolver::ChambollePock,
+        m => return Err(input(format!("--solver {m}: expected split_bregman or chambolle_pock"))),
+    };
+    let p = TvParams {
+        method,
+        mu: a.mu,
+        lambda: a.lambda,
+        tol: a.tol,
+        max_iter: a.max_iter,
+        solver,
+        target_error: a.target_error,
+        ..TvParams::default()
+    };
     p.validate().map_err(|e| input(format!("--{e}")))?;
     if a.output.exists() && !a.force {
         return Err(input(format!("{} exists: pass --force to overwrite it", a.output.display())));
@@ -28,10 +42,14 @@ pub(super) fn denoise_file(a: &DenoiseArgs) -> Result<()> {
         if is_npy(&a.output) { field_io::write_npy(&a.output, &g) } else { field_io::write_raw_f64(&a.output, &g) };
     written.map_err(|e| input(e.to_string()))?;
     println!(
-        "{}x{} field: {} iterations ({}), final RMS change {:.3e}{}, {:.3} s; wrote {}",
+        "{}x{} field: {} iterations of {} ({}), final RMS change {:.3e}{}, {:.3} s; wrote {}",
         f.nx,
         f.ny,
         r.iterations,
+        match solver {
+            TvSolver::SplitBregman => "split Bregman",
+            TvSolver::ChambollePock => "Chambolle–Pock",
+        },
         if r.converged { "converged" } else { "iteration cap reached" },
         r.final_change,
         r.error_bound.map_or(String::new(), |b| format!(", certified RMS distance to the ROF minimiser ≤ {b:.2e}")),

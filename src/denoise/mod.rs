@@ -1,5 +1,6 @@
 //! Total-variation (ROF) denoising of 2D scalar fields by split Bregman
-//! (paper §3.3 "Residual strains"; Goldstein & Osher 2009).
+//! (paper §3.3 "Residual strains"; Goldstein & Osher 2009) or by the
+//! accelerated primal–dual method of Chambolle & Pock (2011).
 //!
 //! # What is modelled
 //! Given an observed field `g = f_obs` on an `nx × ny` grid, find the
@@ -19,7 +20,10 @@
 //!
 //! The functional is strictly convex, so its minimiser `f*` is unique;
 //! the split-Bregman iterations converge to it (tested against exact
-//! minimisers and certified by a duality gap, below).
+//! minimisers and certified by a duality gap, below), and so do the
+//! Chambolle–Pock iterations ([`TvSolver::ChambollePock`], isotropic and
+//! anisotropic TV only), which minimise the same functional with the same
+//! boundaries (tested against split Bregman to 1e-9 RMS).
 //!
 //! # Units
 //! Everything is in **pixel units**: differences are undivided and the sums
@@ -46,6 +50,14 @@
 //! iterations. The RMS makes `tol` independent of the grid size (the plain
 //! 2-norm grows like √N) and is the rule scikit-image's `eps` uses.
 //!
+//! With [`TvParams::target_error`] set, iteration also stops as soon as the
+//! certified bound below is `≤ target_error` (whichever rule is met first;
+//! `tol = 0` stops on the bound alone). The bound costs about two passes
+//! over the grid, so it is evaluated on a schedule ([`GapSchedule`]): after
+//! iteration 10 and then every `max(10, k/10)` iterations, which costs a few
+//! percent and runs at most ~10% (+10) iterations beyond the first one that
+//! met the target. Not available for [`TvMethod::Paper1d`].
+//!
 //! The change per iteration is *not* the distance to `f*`: split Bregman's
 //! tail converges slowly (sublinearly for isotropic TV), and on a 64² test
 //! image the RMS distance is 10²–10³ times the last change. Every solve
@@ -66,12 +78,14 @@
 //!
 //! # Files
 //! - [`shrink`]: the shrinkage operator.
-//! - [`split_bregman`]: 2D split Bregman (isotropic/anisotropic), the main solver.
+//! - [`split_bregman`]: 2D split Bregman (isotropic/anisotropic), the default solver.
+//! - [`chambolle_pock`]: 2D accelerated primal–dual (isotropic/anisotropic).
 //! - [`rof1d`]: the paper's 1D relabelled algorithm.
 //! - [`skimage`]: a reproduction of `skimage.restoration.denoise_tv_bregman`.
 //! - [`energy`]: the ROF energy and its dual (certified error bounds).
 //! - [`recurrence`]: the sequential part of a Gauss–Seidel row, unrolled.
 
+pub mod chambolle_pock;
 pub mod energy;
 pub mod recurrence;
 pub mod rof1d;
@@ -88,18 +102,34 @@ use crate::field::Field2;
 /// Which total variation the ROF functional uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub enum TvMethod {
-    /// Isotropic TV `Σ √((∇_x f)² + (∇_y f)²)` by 2D split Bregman
-    /// (Goldstein & Osher 2009, §4.2).
+    /// Isotropic TV `Σ √((∇_x f)² + (∇_y f)²)`, by 2D split Bregman
+    /// (Goldstein & Osher 2009, §4.2) or Chambolle–Pock (see `solver`).
     #[serde(rename = "isotropic")]
     Isotropic,
-    /// Anisotropic TV `Σ |∇_x f| + |∇_y f|` by 2D split Bregman
-    /// (Goldstein & Osher 2009, §4.1).
+    /// Anisotropic TV `Σ |∇_x f| + |∇_y f|`, by 2D split Bregman
+    /// (Goldstein & Osher 2009, §4.1) or Chambolle–Pock (see `solver`).
     #[serde(rename = "anisotropic")]
     Anisotropic,
     /// The paper's algorithm (§3.3): the field relabelled into one
     /// row-major vector and denoised with 1D TV (see [`rof1d`]).
     #[serde(rename = "paper_1d")]
     Paper1d,
+}
+
+/// The algorithm that minimises the ROF functional (both reach the same
+/// minimiser; they differ in speed and in what `tol` means).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+pub enum TvSolver {
+    /// Split Bregman (Goldstein & Osher 2009) with one Gauss–Seidel sweep
+    /// per iteration; uses `lambda` and `inner_sweeps`.
+    #[default]
+    #[serde(rename = "split_bregman")]
+    SplitBregman,
+    /// Chambolle & Pock (2011) primal–dual with the strong-convexity
+    /// acceleration (their Algorithm 2, γ = μ); isotropic and anisotropic
+    /// TV only; ignores `lambda` and `inner_sweeps`.
+    #[serde(rename = "chambolle_pock")]
+    ChambollePock,
 }
 
 /// Parameters of TV denoising (TOML table `[denoise]` or similar).
@@ -126,11 +156,30 @@ pub struct TvParams {
     /// Gauss–Seidel sweeps of the f-subproblem per outer iteration.
     /// Default 1 (Goldstein & Osher's choice).
     pub inner_sweeps: usize,
+    /// Minimisation algorithm: `"split_bregman"` (default) or
+    /// `"chambolle_pock"` (isotropic/anisotropic only). Both converge to the
+    /// same minimiser; the same `tol` gives different accuracies.
+    pub solver: TvSolver,
+    /// Optional second stopping rule: stop once the certified RMS distance
+    /// to the exact ROF minimiser (duality-gap bound) is `≤ target_error`,
+    /// in field units, checked every ~10% of the iterations. Whichever of
+    /// `tol` and this is met first stops the solve (set `tol = 0` to stop
+    /// on this alone). Unset by default; not available for `"paper_1d"`.
+    pub target_error: Option<f64>,
 }
 
 impl Default for TvParams {
     fn default() -> Self {
-        Self { method: TvMethod::Isotropic, mu: 5.0, lambda: 10.0, tol: 1e-4, max_iter: 1000, inner_sweeps: 1 }
+        Self {
+            method: TvMethod::Isotropic,
+            mu: 5.0,
+            lambda: 10.0,
+            tol: 1e-4,
+            max_iter: 1000,
+            inner_sweeps: 1,
+            solver: TvSolver::SplitBregman,
+            target_error: None,
+        }
     }
 }
 
@@ -142,6 +191,23 @@ impl TvParams {
         non_negative("tol", self.tol)?;
         count_in("max_iter", self.max_iter, 1, 100_000_000)?;
         count_in("inner_sweeps", self.inner_sweeps, 1, 1000)?;
+        if let Some(e) = self.target_error {
+            positive("target_error", e)?;
+            if self.method == TvMethod::Paper1d {
+                return Err(Invalid::new(
+                    "target_error",
+                    e,
+                    "no target_error with method = \"paper_1d\" (its certificate is only computed at the end)",
+                ));
+            }
+        }
+        if self.solver == TvSolver::ChambollePock && self.method == TvMethod::Paper1d {
+            return Err(Invalid::new(
+                "solver",
+                "\"chambolle_pock\" with method = \"paper_1d\"",
+                "\"split_bregman\" for \"paper_1d\" (Chambolle–Pock is implemented for isotropic and anisotropic TV)",
+            ));
+        }
         Ok(())
     }
 
@@ -204,6 +270,7 @@ pub enum DenoiseError {
 #[derive(Clone, Debug, Default)]
 pub struct TvWorkspace {
     sb: split_bregman::SplitBregman,
+    cp: chambolle_pock::ChambollePock,
     chain: rof1d::Rof1d,
 }
 
@@ -211,8 +278,38 @@ pub struct TvWorkspace {
 impl TvWorkspace {
     fn buffer_addresses(&self) -> Vec<usize> {
         let mut v = self.sb.buffer_addresses();
+        v.extend(self.cp.buffer_addresses());
         v.extend(self.chain.buffer_addresses());
         v
+    }
+}
+
+/// When the optional certified-bound stopping rule
+/// ([`TvParams::target_error`]) evaluates the duality gap: after iteration
+/// 10, then every `max(10, k/10)` iterations (module docs).
+#[derive(Clone, Copy, Debug)]
+pub struct GapSchedule {
+    next: usize,
+}
+
+impl Default for GapSchedule {
+    fn default() -> Self {
+        Self { next: Self::MIN_INTERVAL }
+    }
+}
+
+impl GapSchedule {
+    /// Fewest iterations between two evaluations.
+    pub const MIN_INTERVAL: usize = 10;
+
+    /// True if the bound is to be evaluated after iteration `k` (called
+    /// with increasing `k`).
+    pub fn due(&mut self, k: usize) -> bool {
+        if k < self.next {
+            return false;
+        }
+        self.next = k + Self::MIN_INTERVAL.max(k / 10);
+        true
     }
 }
 
@@ -249,10 +346,15 @@ pub fn denoise_observed(
     p.validate()?;
     check_input(f_obs)?;
     reshape_like(out, f_obs);
-    let report = match p.method {
-        TvMethod::Isotropic => ws.sb.solve(f_obs, split_bregman::Tv::Isotropic, p, &mut out.data, observer),
-        TvMethod::Anisotropic => ws.sb.solve(f_obs, split_bregman::Tv::Anisotropic, p, &mut out.data, observer),
-        TvMethod::Paper1d => ws.chain.solve(&f_obs.data, rof1d::Sweep::GaussSeidel, p, &mut out.data, observer),
+    use chambolle_pock::Tv as Cp;
+    use split_bregman::Tv as Sb;
+    let f = &mut out.data;
+    let report = match (p.solver, p.method) {
+        (_, TvMethod::Paper1d) => ws.chain.solve(&f_obs.data, rof1d::Sweep::GaussSeidel, p, f, observer),
+        (TvSolver::SplitBregman, TvMethod::Isotropic) => ws.sb.solve(f_obs, Sb::Isotropic, p, f, observer),
+        (TvSolver::SplitBregman, TvMethod::Anisotropic) => ws.sb.solve(f_obs, Sb::Anisotropic, p, f, observer),
+        (TvSolver::ChambollePock, TvMethod::Isotropic) => ws.cp.solve(f_obs, Cp::Isotropic, p, f, observer),
+        (TvSolver::ChambollePock, TvMethod::Anisotropic) => ws.cp.solve(f_obs, Cp::Anisotropic, p, f, observer),
     };
     check_output(report, out)
 }
@@ -301,6 +403,19 @@ pub mod test_images;
 mod tests {
     use super::*;
 
+    /// Every valid (method, solver) pair, as parameters with the defaults otherwise.
+    fn all_methods(p: TvParams) -> Vec<TvParams> {
+        let mut v = Vec::new();
+        for method in [TvMethod::Isotropic, TvMethod::Anisotropic, TvMethod::Paper1d] {
+            for solver in [TvSolver::SplitBregman, TvSolver::ChambollePock] {
+                if !(method == TvMethod::Paper1d && solver == TvSolver::ChambollePock) {
+                    v.push(TvParams { method, solver, ..p });
+                }
+            }
+        }
+        v
+    }
+
     #[test]
     fn params_default_is_valid_and_roundtrips_toml() {
         let p = TvParams::default();
@@ -312,6 +427,44 @@ mod tests {
         assert_eq!(partial.method, TvMethod::Paper1d);
         assert_eq!(partial.mu, 2.5);
         assert_eq!(partial.lambda, p.lambda);
+        assert_eq!((partial.solver, partial.target_error), (TvSolver::SplitBregman, None));
+        let cp: TvParams = toml::from_str("solver = \"chambolle_pock\"\ntarget_error = 1e-3").unwrap();
+        assert_eq!((cp.solver, cp.target_error), (TvSolver::ChambollePock, Some(1e-3)));
+        assert_eq!(toml::from_str::<TvParams>(&toml::to_string(&cp).unwrap()).unwrap(), cp);
+        assert!(toml::from_str::<TvParams>("solver = \"pdhg\"").is_err());
+    }
+
+    #[test]
+    fn solver_and_target_error_are_validated() {
+        let cases: [(TvParams, &str, &str); 5] = [
+            (TvParams { target_error: Some(0.0), ..Default::default() }, "target_error", "> 0"),
+            (TvParams { target_error: Some(f64::NAN), ..Default::default() }, "target_error", "> 0"),
+            (TvParams { target_error: Some(-1e-3), ..Default::default() }, "target_error", "> 0"),
+            (
+                TvParams { target_error: Some(1e-3), method: TvMethod::Paper1d, ..Default::default() },
+                "target_error",
+                "paper_1d",
+            ),
+            (
+                TvParams { solver: TvSolver::ChambollePock, method: TvMethod::Paper1d, ..Default::default() },
+                "solver",
+                "split_bregman",
+            ),
+        ];
+        for (p, key, expected) in cases {
+            let e = p.validate().unwrap_err();
+            assert_eq!(e.key, key);
+            assert!(e.expected.contains(expected), "{e}");
+            assert!(matches!(denoise(&Field2::zeros(4, 4, 1.0), &p), Err(DenoiseError::Invalid(e)) if e.key == key));
+        }
+        for solver in [TvSolver::SplitBregman, TvSolver::ChambollePock] {
+            for method in [TvMethod::Isotropic, TvMethod::Anisotropic] {
+                assert_eq!(
+                    TvParams { solver, method, target_error: Some(1e-3), ..Default::default() }.validate(),
+                    Ok(())
+                );
+            }
+        }
     }
 
     #[test]
@@ -343,9 +496,9 @@ mod tests {
         assert!(matches!(denoise(&bad, &p), Err(DenoiseError::BadShape { len: 14, expected: 15, .. })));
         // Overflow of the energy: values near f64::MAX overflow the gradient.
         let huge = Field2::from_fn(4, 4, 1.0, |i, _| if i % 2 == 0 { f64::MAX } else { -f64::MAX });
-        for method in [TvMethod::Isotropic, TvMethod::Anisotropic, TvMethod::Paper1d] {
-            let r = denoise(&huge, &TvParams { method, ..p });
-            assert!(matches!(r, Err(DenoiseError::NonFinite { iteration: 1, .. })), "{method:?}: {r:?}");
+        for q in all_methods(p) {
+            let r = denoise(&huge, &q);
+            assert!(matches!(r, Err(DenoiseError::NonFinite { iteration: 1, .. })), "{q:?}: {r:?}");
         }
     }
 
@@ -354,8 +507,8 @@ mod tests {
         let p = TvParams::default();
         for (nx, ny) in [(0, 0), (0, 3), (1, 1), (1, 7), (7, 1)] {
             let f = Field2::from_fn(nx, ny, 0.5, |i, j| (i + 2 * j) as f64);
-            for method in [TvMethod::Isotropic, TvMethod::Anisotropic, TvMethod::Paper1d] {
-                let (u, r) = denoise(&f, &TvParams { method, ..p }).unwrap();
+            for q in all_methods(p) {
+                let (u, r) = denoise(&f, &q).unwrap();
                 assert!(u.same_shape(&f) && u.dx == 0.5);
                 assert!(u.data.iter().all(|v| v.is_finite()));
                 if nx * ny == 1 {
@@ -372,8 +525,11 @@ mod tests {
     fn workspace_reuse_does_not_allocate() {
         let img = test_images::Synthetic::square(24, 12, 0.2, 1);
         for method in [TvMethod::Isotropic, TvMethod::Anisotropic, TvMethod::Paper1d] {
-            for inner_sweeps in [1, 2] {
-                let p = TvParams { method, inner_sweeps, ..Default::default() };
+            for (inner_sweeps, target_error) in [(1, None), (2, None), (1, Some(1e-6))] {
+                if method == TvMethod::Paper1d && target_error.is_some() {
+                    continue;
+                }
+                let p = TvParams { method, inner_sweeps, target_error, max_iter: 60, ..Default::default() };
                 let mut ws = TvWorkspace::default();
                 let mut out = Field2::zeros(0, 0, 1.0);
                 denoise_into(&img.noisy, &p, &mut ws, &mut out).unwrap();
@@ -397,10 +553,11 @@ mod tests {
     #[test]
     fn constant_field_is_a_fixed_point() {
         let f = Field2::from_fn(9, 6, 1.0, |_, _| 0.375);
-        for method in [TvMethod::Isotropic, TvMethod::Anisotropic, TvMethod::Paper1d] {
-            let (u, r) = denoise(&f, &TvParams { method, ..Default::default() }).unwrap();
-            // Exact up to the rounding of λ/(μ+2λ)·2c + μ/(μ+2λ)·c (paper_1d).
-            assert!(u.data.iter().all(|v| (v - 0.375).abs() < 1e-15), "{method:?}: {:?}", u.data);
+        for q in all_methods(TvParams::default()) {
+            let (u, r) = denoise(&f, &q).unwrap();
+            // Exact up to the rounding of λ/(μ+2λ)·2c + μ/(μ+2λ)·c (paper_1d)
+            // or of (c + τμc)/(1 + τμ) (Chambolle–Pock).
+            assert!(u.data.iter().all(|v| (v - 0.375).abs() < 1e-15), "{q:?}: {:?}", u.data);
             assert_eq!((r.iterations, r.converged), (1, true));
             assert!(r.final_change < 1e-15);
         }

@@ -316,6 +316,7 @@ mod tests {
                     tol: 1e-13,
                     max_iter: 1_000_000,
                     inner_sweeps: 1,
+                    ..TvParams::default()
                 };
                 let mut f = vec![0.0; G.len()];
                 let report = Rof1d::default().solve(&G, sweep, &p, &mut f, &mut |_| {});
@@ -349,7 +350,15 @@ mod tests {
     fn literal_jacobi_reading_oscillates_above_half_mu() {
         use rand::{Rng, SeedableRng};
         let run = |g: &[f64], sweep: Sweep, lambda: f64, max_iter: usize| {
-            let p = TvParams { method: TvMethod::Paper1d, mu: MU, lambda, tol: 1e-13, max_iter, inner_sweeps: 1 };
+            let p = TvParams {
+                method: TvMethod::Paper1d,
+                mu: MU,
+                lambda,
+                tol: 1e-13,
+                max_iter,
+                inner_sweeps: 1,
+                ..TvParams::default()
+            };
             let mut changes = Vec::new();
             let mut f = vec![0.0; g.len()];
             let report = Rof1d::default().solve(g, sweep, &p, &mut f, &mut |it| changes.push(it.change));
@@ -412,6 +421,7 @@ mod tests {
             tol: 1e-13,
             max_iter: 1_000_000,
             inner_sweeps: 1,
+            ..TvParams::default()
         };
         let (u, _) = denoise(&f, &p).unwrap();
         for i in 0..4 {
@@ -434,6 +444,7 @@ mod tests {
             tol: 1e-12,
             max_iter: 10_000,
             inner_sweeps: 1,
+            ..TvParams::default()
         };
         let mut e = vec![energy_1d(&G, &G, MU)];
         let mut f = vec![0.0; G.len()];
@@ -455,6 +466,7 @@ mod tests {
             tol: 1e-13,
             max_iter: 1_000_000,
             inner_sweeps: 4,
+            ..TvParams::default()
         };
         for sweep in [Sweep::GaussSeidel, Sweep::Jacobi] {
             let mut f = vec![0.0; G.len()];

@@ -91,6 +91,10 @@ pub struct SplitBregman {
     zeros: Vec<f64>,
     /// `f` at the start of an outer iteration (only used when `inner_sweeps > 1`).
     f_prev: Vec<f64>,
+    /// The dual field `p = λ b` for intermediate certificates (only sized
+    /// when `target_error` is set; the final certificate overwrites `t`).
+    dual_x: Vec<f64>,
+    dual_y: Vec<f64>,
 }
 
 /// Constants of the Gauss–Seidel update.
@@ -131,8 +135,10 @@ impl SplitBregman {
         if n == 0 {
             return TvReport { iterations: 0, final_change: 0.0, converged: true, error_bound: Some(0.0) };
         }
-        self.reset(nx, ny, p.inner_sweeps > 1);
+        self.reset(nx, ny, p.inner_sweeps > 1, p.target_error.is_some());
         let c = Coeffs::new(p.mu, p.lambda);
+        let mut schedule = super::GapSchedule::default();
+        let mut bound_at: Option<(usize, f64)> = None;
         let mut report = TvReport { iterations: 0, final_change: f64::INFINITY, converged: false, error_bound: None };
         for k in 1..=p.max_iter {
             if p.inner_sweeps > 1 {
@@ -151,40 +157,49 @@ impl SplitBregman {
             if report.converged {
                 break;
             }
+            if let Some(target) = p.target_error
+                && schedule.due(k)
+            {
+                let bound = self.intermediate_bound(f, f_obs, tv, &c);
+                bound_at = Some((k, bound));
+                if bound <= target {
+                    report.converged = true;
+                    break;
+                }
+            }
         }
-        report.error_bound = Some(self.certify(f, f_obs, tv, &c));
+        report.error_bound = Some(match bound_at {
+            Some((k, b)) if k == report.iterations => b,
+            _ => self.certify(f, f_obs, tv, &c),
+        });
         report
+    }
+
+    /// [`Self::certify`] without touching the iteration state: `p = λ b`
+    /// goes to the `dual_*` buffers.
+    fn intermediate_bound(&mut self, f: &[f64], f_obs: &Field2, tv: Tv, c: &Coeffs) -> f64 {
+        self.dual_x.copy_from_slice(&self.tx);
+        self.dual_y.copy_from_slice(&self.ty);
+        dual_from_t(&mut self.dual_x, &mut self.dual_y, tv, c);
+        let method = tv_method(tv);
+        let primal = rof_energy(f, f_obs, c.mu, method);
+        let dual = rof_dual_energy(&self.dual_x, &self.dual_y, f_obs, c.mu, method);
+        gap_error_bound(primal, dual, c.mu, f.len())
     }
 
     /// Certified RMS distance of `f` to the exact minimiser from the duality
     /// gap with the dual field `p = λ b` (see [`crate::denoise::energy`]).
     /// Overwrites `t` with `p`; the next solve resets it.
     fn certify(&mut self, f: &[f64], f_obs: &Field2, tv: Tv, c: &Coeffs) -> f64 {
-        let (gamma, lam) = (c.gamma, c.lambda);
-        for (x, y) in self.tx.iter_mut().zip(self.ty.iter_mut()) {
-            match tv {
-                Tv::Isotropic => {
-                    let scale = (gamma / (*x * *x + *y * *y).sqrt()).min(1.0) * lam;
-                    *x *= scale;
-                    *y *= scale;
-                }
-                Tv::Anisotropic => {
-                    *x = x.clamp(-gamma, gamma) * lam;
-                    *y = y.clamp(-gamma, gamma) * lam;
-                }
-            }
-        }
-        let method = match tv {
-            Tv::Isotropic => TvMethod::Isotropic,
-            Tv::Anisotropic => TvMethod::Anisotropic,
-        };
+        dual_from_t(&mut self.tx, &mut self.ty, tv, c);
+        let method = tv_method(tv);
         let primal = rof_energy(f, f_obs, c.mu, method);
         let dual = rof_dual_energy(&self.tx, &self.ty, f_obs, c.mu, method);
         gap_error_bound(primal, dual, c.mu, f.len())
     }
 
     /// Sizes the buffers for an `nx × ny` grid and sets `t = 0` (`d = b = 0`).
-    fn reset(&mut self, nx: usize, ny: usize, keep_prev: bool) {
+    fn reset(&mut self, nx: usize, ny: usize, keep_prev: bool, intermediate_bounds: bool) {
         let n = nx * ny;
         for v in [&mut self.tx, &mut self.ty] {
             v.clear();
@@ -200,6 +215,9 @@ impl SplitBregman {
             v.resize(nx, 0.0);
         }
         self.f_prev.resize(if keep_prev { n } else { 0 }, 0.0);
+        for v in [&mut self.dual_x, &mut self.dual_y] {
+            v.resize(if intermediate_bounds { n } else { 0 }, 0.0);
+        }
     }
 
     /// One lexicographic Gauss–Seidel sweep of the f-subproblem; with
@@ -239,11 +257,36 @@ impl SplitBregman {
 impl SplitBregman {
     pub(crate) fn buffer_addresses(&self) -> Vec<usize> {
         let rings = self.ey.iter().chain(&self.bx).chain(&self.by);
-        [&self.tx, &self.ty, &self.ex, &self.rhs, &self.scratch, &self.zeros, &self.f_prev]
+        [&self.tx, &self.ty, &self.ex, &self.rhs, &self.scratch, &self.zeros, &self.f_prev, &self.dual_x, &self.dual_y]
             .into_iter()
             .chain(rings)
             .map(|v| v.as_ptr() as usize)
             .collect()
+    }
+}
+
+fn tv_method(tv: Tv) -> TvMethod {
+    match tv {
+        Tv::Isotropic => TvMethod::Isotropic,
+        Tv::Anisotropic => TvMethod::Anisotropic,
+    }
+}
+
+/// Turns `t = ∇f + b` into the dual field `p = λ b = λ Π_{|b| ≤ 1/λ}(t)`, in place.
+fn dual_from_t(tx: &mut [f64], ty: &mut [f64], tv: Tv, c: &Coeffs) {
+    let (gamma, lam) = (c.gamma, c.lambda);
+    for (x, y) in tx.iter_mut().zip(ty.iter_mut()) {
+        match tv {
+            Tv::Isotropic => {
+                let scale = (gamma / (*x * *x + *y * *y).sqrt()).min(1.0) * lam;
+                *x *= scale;
+                *y *= scale;
+            }
+            Tv::Anisotropic => {
+                *x = x.clamp(-gamma, gamma) * lam;
+                *y = y.clamp(-gamma, gamma) * lam;
+            }
+        }
     }
 }
 
@@ -371,13 +414,13 @@ mod tests {
     use super::*;
 
     fn params(method: TvMethod, mu: f64, tol: f64) -> TvParams {
-        TvParams { method, mu, lambda: 2.0 * mu, tol, max_iter: 20_000, inner_sweeps: 1 }
+        TvParams { method, mu, lambda: 2.0 * mu, tol, max_iter: 20_000, ..TvParams::default() }
     }
 
     /// Runs one outer iteration on `g` from `f = g`, `d = b = 0`.
     fn one_iteration(g: &Field2, tv: Tv, mu: f64, lambda: f64) -> (SplitBregman, Vec<f64>) {
         let mut ws = SplitBregman::default();
-        ws.reset(g.nx, g.ny, false);
+        ws.reset(g.nx, g.ny, false, false);
         let mut f = g.data.clone();
         ws.sweep(&mut f, &g.data, g.nx, g.ny, tv, &Coeffs::new(mu, lambda), true);
         (ws, f)
@@ -541,6 +584,27 @@ mod tests {
             assert!(ra.converged && rb.converged && rc.converged);
             assert!(ba.max(bb).max(bc) < 1e-4, "{method:?}: {ba:e} {bb:e} {bc:e}");
             assert!(a.rms_diff(&b) <= ba + bb && a.rms_diff(&c) <= ba + bc, "{method:?}");
+        }
+    }
+
+    /// `target_error` stops the solve once the certificate meets it, and
+    /// the intermediate certificates leave the iteration untouched: the
+    /// result is bit-identical to a run capped at the same iteration count
+    /// without a target.
+    #[test]
+    fn target_error_stops_without_disturbing_the_iteration() {
+        let img = Synthetic::square(40, 20, 0.2, 4);
+        for method in [TvMethod::Isotropic, TvMethod::Anisotropic] {
+            for target in [1e-2, 1e-3, 1e-4] {
+                let p = TvParams { target_error: Some(target), ..params(method, 6.0, 0.0) };
+                let (u, r) = denoise(&img.noisy, &p).unwrap();
+                assert!(r.converged && r.error_bound.unwrap() <= target, "{method:?} {target}: {r:?}");
+                let capped = TvParams { target_error: None, max_iter: r.iterations, ..p };
+                let (v, rv) = denoise(&img.noisy, &capped).unwrap();
+                assert_eq!(u.data, v.data, "{method:?} {target}");
+                assert_eq!(r.error_bound, rv.error_bound);
+                assert!(!rv.converged);
+            }
         }
     }
 

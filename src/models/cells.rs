@@ -95,12 +95,18 @@ impl CellsModel {
         // μ, λ, tol given for the scaled strain (see `set_strain_scale`);
         // a zero scale leaves nothing to filter but is filtered as 1.
         let s = if self.strain_scale != 0.0 { self.strain_scale.abs() } else { 1.0 };
-        let tv = TvParams { mu: tv.mu * s, lambda: tv.lambda * s, tol: tv.tol / s, ..tv };
+        let tv = TvParams {
+            mu: tv.mu * s,
+            lambda: tv.lambda * s,
+            tol: tv.tol / s,
+            target_error: tv.target_error.map(|e| e / s),
+            ..tv
+        };
         if let Err(e) = tv.validate() {
             return Err(SimError {
                 message: format!("denoise.{} scaled by coupling.strain_scale = {}: {e}", e.key, self.strain_scale),
                 place: "denoise stage".into(),
-                hint: Some("μ and λ are multiplied, tol divided by |strain_scale|".into()),
+                hint: Some("μ and λ are multiplied, tol and target_error divided by |strain_scale|".into()),
             });
         }
         let src = self.strain_source();

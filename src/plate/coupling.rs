@@ -11,7 +11,7 @@ pub struct CouplingParams {
     pub plate_steps: u64,
     /// Factor multiplying the automaton's ε⁰ before it enters the plate
     /// (the automaton's one-step strains are O(0.05), docs/results.md). The
-    /// `[denoise]` filter's μ, λ and tol refer to the scaled strain (ROF is
+    /// `[denoise]` filter's μ, λ, tol and target_error refer to the scaled strain (ROF is
     /// not scale invariant). Default 1.
     pub strain_scale: f64,
     /// Width `w` (length units) of the `tanh` edge of the colony's

@@ -9,8 +9,17 @@
 //! finally runs the criterion measurements. Without the files it generates
 //! the same input itself (splitmix64 + Box–Muller, as the Python script)
 //! and skips the comparisons. `tools/tv_bench.sh` runs both.
+//!
+//! First of all it prints the time-to-accuracy table: wall time until the
+//! certified RMS distance to the ROF minimiser (duality-gap bound,
+//! `TvParams::target_error`, `tol = 0`) is ≤ 1e-3 and ≤ 1e-4, for split
+//! Bregman and for Chambolle–Pock, μ = 5 (λ = 10), median of
+//! `TV_TTA_REPEATS` runs (default 3; 1 for a case whose first run takes
+//! over 20 s), capped at 20000 iterations. `TV_BENCH=tta` stops after it.
 
-use biofilm::denoise::{SkimageParams, SkimageWorkspace, TvWorkspace, denoise_into, denoise_tv_bregman_into};
+use biofilm::denoise::{
+    SkimageParams, SkimageWorkspace, TvMethod, TvParams, TvSolver, TvWorkspace, denoise_into, denoise_tv_bregman_into,
+};
 use biofilm::field::Field2;
 use biofilm::field_io::read_npy;
 use criterion::{Criterion, criterion_group};
@@ -141,8 +150,63 @@ fn summary(g: &Field2) {
     }
 }
 
+/// Wall time to a certified RMS distance `target` (module docs).
+fn time_to_accuracy(g: &Field2) {
+    let repeats: usize = std::env::var("TV_TTA_REPEATS").ok().and_then(|v| v.parse().ok()).unwrap_or(3).max(1);
+    let cap = 20_000;
+    println!("time to a certified RMS distance to the ROF minimiser (mu = 5, lambda = 10, tol = 0, cap {cap}):");
+    println!(
+        "{:<12} {:<15} {:>8} {:>11} {:>11} {:>14} {:>6}",
+        "TV", "solver", "target", "iterations", "median s", "final bound", "runs"
+    );
+    for method in [TvMethod::Isotropic, TvMethod::Anisotropic] {
+        for target in [1e-3, 1e-4] {
+            for solver in [TvSolver::SplitBregman, TvSolver::ChambollePock] {
+                let p = TvParams {
+                    method,
+                    solver,
+                    tol: 0.0,
+                    max_iter: cap,
+                    target_error: Some(target),
+                    ..TvParams::default()
+                };
+                let mut ws = TvWorkspace::default();
+                let mut out = Field2::zeros(0, 0, 1.0);
+                let mut times = Vec::new();
+                let mut last = None;
+                while times.len() < repeats {
+                    let t0 = Instant::now();
+                    let r = denoise_into(g, &p, &mut ws, &mut out).expect("valid bench parameters");
+                    times.push(t0.elapsed().as_secs_f64());
+                    last = Some(r);
+                    if times[0] > 20.0 {
+                        break;
+                    }
+                }
+                let r = last.expect("one run");
+                let runs = times.len();
+                println!(
+                    "{:<12} {:<15} {:>8.0e} {:>11} {:>11.3} {:>14.2e} {:>6}{}",
+                    format!("{method:?}"),
+                    format!("{solver:?}"),
+                    target,
+                    r.iterations,
+                    median(times),
+                    r.error_bound.unwrap_or(f64::NAN),
+                    runs,
+                    if r.converged { "" } else { "  (cap reached: target not met)" }
+                );
+            }
+        }
+    }
+}
+
 fn criterion_benches(c: &mut Criterion) {
     let g = input();
+    time_to_accuracy(&g);
+    if std::env::var("TV_BENCH").is_ok_and(|v| v == "tta") {
+        return;
+    }
     summary(&g);
     let mut group = c.benchmark_group("tv512");
     group.sample_size(10);

@@ -206,8 +206,9 @@ pub struct DenoiseArgs {
     /// Iteration cap.
     #[arg(long, default_value_t = 1000)]
     pub max_iter: usize,
-    /// `split_bregman` or `chambolle_pock` (isotropic/anisotropic only).
-    #[arg(long, default_value = "split_bregman")]
+    /// `auto` (Chambolle–Pock with `--target-error`, split Bregman
+    /// otherwise), `split_bregman` or `chambolle_pock` (isotropic/anisotropic only).
+    #[arg(long, default_value = "auto")]
     pub solver: String,
     /// Also stop once the certified RMS distance to the ROF minimiser is
     /// at most this (checked every ~10% of the iterations; pass `--tol 0`

@@ -16,9 +16,10 @@ pub(super) fn denoise_file(a: &DenoiseArgs) -> Result<()> {
         m => return Err(input(format!("--method {m}: expected isotropic, anisotropic or paper_1d"))),
     };
     let solver = match a.solver.as_str() {
+        "auto" => TvSolver::Auto,
         "split_bregman" => TvSolver::SplitBregman,
         "chambolle_pock" => TvSolver::ChambollePock,
-        m => return Err(input(format!("--solver {m}: expected split_bregman or chambolle_pock"))),
+        m => return Err(input(format!("--solver {m}: expected auto, split_bregman or chambolle_pock"))),
     };
     let p = TvParams {
         method,
@@ -46,9 +47,9 @@ pub(super) fn denoise_file(a: &DenoiseArgs) -> Result<()> {
         f.nx,
         f.ny,
         r.iterations,
-        match solver {
-            TvSolver::SplitBregman => "split Bregman",
+        match p.resolved_solver() {
             TvSolver::ChambollePock => "Chambolle–Pock",
+            _ => "split Bregman",
         },
         if r.converged { "converged" } else { "iteration cap reached" },
         r.final_change,

@@ -23,7 +23,10 @@
 //! minimisers and certified by a duality gap, below), and so do the
 //! Chambolle–Pock iterations ([`TvSolver::ChambollePock`], isotropic and
 //! anisotropic TV only), which minimise the same functional with the same
-//! boundaries (tested against split Bregman to 1e-9 RMS).
+//! boundaries (tested against split Bregman to 1e-6 RMS). The default
+//! solver, [`TvSolver::Auto`], is split Bregman with the `tol` rule and
+//! Chambolle–Pock with a `target_error` (the faster one for each, measured
+//! on the 512² benchmark; see [`TvSolver`]).
 //!
 //! # Units
 //! Everything is in **pixel units**: differences are undivided and the sums
@@ -118,11 +121,22 @@ pub enum TvMethod {
 
 /// The algorithm that minimises the ROF functional (both reach the same
 /// minimiser; they differ in speed and in what `tol` means).
+///
+/// Measured on the 512² benchmark (docs/performance.md): to a *certified*
+/// RMS distance (`target_error`) Chambolle–Pock is 1.1–12× faster, because
+/// split Bregman's certificate is loose; at the same wall time split
+/// Bregman's result is about 2× *closer* to the minimiser (tol rule). Hence
+/// the default `auto`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub enum TvSolver {
+    /// Chambolle–Pock when `target_error` is set and the TV is 2D
+    /// (isotropic or anisotropic), split Bregman otherwise: the faster one
+    /// for each stopping rule (measured, see docs/performance.md).
+    #[default]
+    #[serde(rename = "auto")]
+    Auto,
     /// Split Bregman (Goldstein & Osher 2009) with one Gauss–Seidel sweep
     /// per iteration; uses `lambda` and `inner_sweeps`.
-    #[default]
     #[serde(rename = "split_bregman")]
     SplitBregman,
     /// Chambolle & Pock (2011) primal–dual with the strong-convexity
@@ -156,9 +170,10 @@ pub struct TvParams {
     /// Gauss–Seidel sweeps of the f-subproblem per outer iteration.
     /// Default 1 (Goldstein & Osher's choice).
     pub inner_sweeps: usize,
-    /// Minimisation algorithm: `"split_bregman"` (default) or
-    /// `"chambolle_pock"` (isotropic/anisotropic only). Both converge to the
-    /// same minimiser; the same `tol` gives different accuracies.
+    /// Minimisation algorithm: `"auto"` (default: `"chambolle_pock"` when
+    /// `target_error` is set, `"split_bregman"` otherwise), `"split_bregman"`
+    /// or `"chambolle_pock"` (isotropic/anisotropic only). Both converge to
+    /// the same minimiser; the same `tol` gives different accuracies.
     pub solver: TvSolver,
     /// Optional second stopping rule: stop once the certified RMS distance
     /// to the exact ROF minimiser (duality-gap bound) is `≤ target_error`,
@@ -177,7 +192,7 @@ impl Default for TvParams {
             tol: 1e-4,
             max_iter: 1000,
             inner_sweeps: 1,
-            solver: TvSolver::SplitBregman,
+            solver: TvSolver::Auto,
             target_error: None,
         }
     }
@@ -209,6 +224,19 @@ impl TvParams {
             ));
         }
         Ok(())
+    }
+
+    /// The solver [`TvSolver::Auto`] stands for: Chambolle–Pock for a 2D TV
+    /// with `target_error`, split Bregman otherwise (`paper_1d` is always
+    /// its own 1D split Bregman).
+    pub fn resolved_solver(&self) -> TvSolver {
+        match self.solver {
+            TvSolver::Auto if self.target_error.is_some() && self.method != TvMethod::Paper1d => {
+                TvSolver::ChambollePock
+            }
+            TvSolver::Auto => TvSolver::SplitBregman,
+            s => s,
+        }
     }
 
     /// Shrinkage threshold `γ = 1/λ` of the d-update (paper §3.3).
@@ -349,12 +377,13 @@ pub fn denoise_observed(
     use chambolle_pock::Tv as Cp;
     use split_bregman::Tv as Sb;
     let f = &mut out.data;
-    let report = match (p.solver, p.method) {
+    let report = match (p.resolved_solver(), p.method) {
         (_, TvMethod::Paper1d) => ws.chain.solve(&f_obs.data, rof1d::Sweep::GaussSeidel, p, f, observer),
         (TvSolver::SplitBregman, TvMethod::Isotropic) => ws.sb.solve(f_obs, Sb::Isotropic, p, f, observer),
         (TvSolver::SplitBregman, TvMethod::Anisotropic) => ws.sb.solve(f_obs, Sb::Anisotropic, p, f, observer),
         (TvSolver::ChambollePock, TvMethod::Isotropic) => ws.cp.solve(f_obs, Cp::Isotropic, p, f, observer),
         (TvSolver::ChambollePock, TvMethod::Anisotropic) => ws.cp.solve(f_obs, Cp::Anisotropic, p, f, observer),
+        (TvSolver::Auto, _) => unreachable!("resolved_solver never returns Auto"),
     };
     check_output(report, out)
 }
@@ -407,7 +436,7 @@ mod tests {
     fn all_methods(p: TvParams) -> Vec<TvParams> {
         let mut v = Vec::new();
         for method in [TvMethod::Isotropic, TvMethod::Anisotropic, TvMethod::Paper1d] {
-            for solver in [TvSolver::SplitBregman, TvSolver::ChambollePock] {
+            for solver in [TvSolver::Auto, TvSolver::SplitBregman, TvSolver::ChambollePock] {
                 if !(method == TvMethod::Paper1d && solver == TvSolver::ChambollePock) {
                     v.push(TvParams { method, solver, ..p });
                 }
@@ -427,11 +456,33 @@ mod tests {
         assert_eq!(partial.method, TvMethod::Paper1d);
         assert_eq!(partial.mu, 2.5);
         assert_eq!(partial.lambda, p.lambda);
-        assert_eq!((partial.solver, partial.target_error), (TvSolver::SplitBregman, None));
+        assert_eq!((partial.solver, partial.target_error), (TvSolver::Auto, None));
+        assert_eq!(toml::from_str::<TvParams>("solver = \"auto\"").unwrap().solver, TvSolver::Auto);
         let cp: TvParams = toml::from_str("solver = \"chambolle_pock\"\ntarget_error = 1e-3").unwrap();
         assert_eq!((cp.solver, cp.target_error), (TvSolver::ChambollePock, Some(1e-3)));
         assert_eq!(toml::from_str::<TvParams>(&toml::to_string(&cp).unwrap()).unwrap(), cp);
         assert!(toml::from_str::<TvParams>("solver = \"pdhg\"").is_err());
+    }
+
+    /// `auto` is split Bregman with the tol rule (the unchanged default)
+    /// and Chambolle–Pock with a target, for 2D TV.
+    #[test]
+    fn auto_solver_resolution() {
+        use TvSolver::*;
+        let p = TvParams::default();
+        assert_eq!(p.resolved_solver(), SplitBregman);
+        let t = TvParams { target_error: Some(1e-3), ..p };
+        assert_eq!(t.resolved_solver(), ChambollePock);
+        assert_eq!(TvParams { method: TvMethod::Anisotropic, ..t }.resolved_solver(), ChambollePock);
+        assert_eq!(TvParams { method: TvMethod::Paper1d, ..p }.resolved_solver(), SplitBregman);
+        assert_eq!(TvParams { solver: SplitBregman, ..t }.resolved_solver(), SplitBregman);
+        assert_eq!(TvParams { solver: ChambollePock, ..p }.resolved_solver(), ChambollePock);
+        // The same results as the explicit solver.
+        let img = test_images::Synthetic::square(20, 10, 0.2, 1);
+        for (auto, explicit) in [(p, SplitBregman), (t, ChambollePock)] {
+            let a = denoise(&img.noisy, &auto).unwrap();
+            assert_eq!(a, denoise(&img.noisy, &TvParams { solver: explicit, ..auto }).unwrap());
+        }
     }
 
     #[test]

@@ -112,6 +112,7 @@ impl SkimageParams {
             tol: self.eps,
             max_iter: self.max_num_iter.max(1),
             inner_sweeps: 1,
+            solver: super::TvSolver::SplitBregman,
             ..TvParams::default()
         }
     }
@@ -416,6 +417,7 @@ mod tests {
                 tol: 1e-12,
                 max_iter: 1_000_000,
                 inner_sweeps: 1,
+                solver: super::super::TvSolver::SplitBregman,
                 ..TvParams::default()
             };
             let (u, _) = super::super::denoise(&g, &p).unwrap();

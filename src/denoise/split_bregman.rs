@@ -414,7 +414,15 @@ mod tests {
     use super::*;
 
     fn params(method: TvMethod, mu: f64, tol: f64) -> TvParams {
-        TvParams { method, mu, lambda: 2.0 * mu, tol, max_iter: 20_000, ..TvParams::default() }
+        TvParams {
+            method,
+            mu,
+            lambda: 2.0 * mu,
+            tol,
+            max_iter: 20_000,
+            solver: super::super::TvSolver::SplitBregman,
+            ..TvParams::default()
+        }
     }
 
     /// Runs one outer iteration on `g` from `f = g`, `d = b = 0`.

@@ -59,12 +59,15 @@ impl CellsModel {
     /// Sets the factor `s` the strain's user multiplies it by (the coupled
     /// plate's `coupling.strain_scale`) and filters again. ROF is not scale
     /// invariant: minimising `TV(f) + μ/2 ‖f − s g‖²` gives `s · f*` where
-    /// `f*` minimises `TV(f) + sμ/2 ‖f − g‖²`. The filter's `μ`, `λ` and
-    /// `tol` are therefore taken to refer to the scaled strain `s g` (the
-    /// strain the film sees), and the unscaled field is filtered with `sμ`,
-    /// `sλ` and `tol/s`: [`Self::strain`] stays in the automaton's units,
-    /// and `s ·` [`Self::strain`] is the filter of `s g` with the given
-    /// parameters.
+    /// `f*` minimises `TV(f) + sμ/2 ‖f − g‖²`. The filter's `μ`, `λ`,
+    /// `tol` and `target_error` are therefore taken to refer to the scaled
+    /// strain `s g` (the strain the film sees), and the unscaled field is
+    /// filtered with `sμ`, `sλ`, `tol/s` and `target_error/s` (the
+    /// certified bound scales like the field): [`Self::strain`] stays in
+    /// the automaton's units, and `s ·` [`Self::strain`] is the filter of
+    /// `s g` with the given parameters (iterate by iterate for split
+    /// Bregman; for Chambolle–Pock, whose step sizes depend on μ, only to
+    /// the accuracy of the solve).
     pub fn set_strain_scale(&mut self, s: f64) -> Result<(), SimError> {
         self.strain_scale = s;
         self.filter()

@@ -46,8 +46,9 @@
 //!
 //! Measured on those images (RMS distance to a long reference): the
 //! accelerated distance falls like 1/N (2.3e-3, 7.2e-4, 2.1e-4 after 100,
-//! 300, 1000 iterations, 48², isotropic), 5–7× below the plain Algorithm 1
-//! at the same N; the gap bound is within 1.1–3× of the true distance.
+//! 300, 1000 iterations, 48², isotropic), 5–9× below the plain Algorithm 1
+//! at the same N = 100–3000 (isotropic and anisotropic); the gap bound is
+//! 1.0–3.1× the true distance from N = 10 on.
 //! Split Bregman's distance falls faster per iteration on these images,
 //! but its certificate (with `p = λb`) is looser (see docs/performance.md
 //! for the time to a certified accuracy).
@@ -435,7 +436,7 @@ mod tests {
     /// the minimiser falls at least like 1/N (CP Theorem 2: ‖f^N − f*‖ =
     /// O(1/N)), so quadrupling N divides it by about 4 (asserted: ≥ 3.5 from
     /// N = 50 to 200 and from 200 to 800); the plain Algorithm 1 with the
-    /// same τ₀ is behind at N = 200 and 800 (measured 5–7×; asserted ≥ 4×).
+    /// same τ₀ is behind at N = 200 and 800 (measured 6–9×; asserted ≥ 4×).
     #[test]
     fn acceleration_gives_the_fast_rate() {
         let img = Synthetic::square(48, 24, 0.2, 3);

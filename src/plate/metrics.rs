@@ -98,40 +98,70 @@ pub fn rms_from_spectrum(spec: &[Complex64], n: usize) -> f64 {
 }
 
 /// Bilinear periodic sample of `f` at `(x, y)` in grid units.
+#[inline]
 fn sample(f: &Field2, x: f64, y: f64) -> f64 {
     let (nx, ny) = (f.nx as f64, f.ny as f64);
-    let (x, y) = (x.rem_euclid(nx), y.rem_euclid(ny));
-    let (i0, j0) = (x.floor(), y.floor());
-    let (tx, ty) = (x - i0, y - j0);
-    let (i0, j0) = (i0 as usize % f.nx, j0 as usize % f.ny);
-    let (i1, j1) = ((i0 + 1) % f.nx, (j0 + 1) % f.ny);
+    // Inside the box `rem_euclid` is the identity and `floor` a truncation:
+    // the same values without the division.
+    let x = if (0.0..nx).contains(&x) { x } else { x.rem_euclid(nx) };
+    let y = if (0.0..ny).contains(&y) { y } else { y.rem_euclid(ny) };
+    let (i0, j0) = (x as usize, y as usize);
+    let (tx, ty) = (x - i0 as f64, y - j0 as f64);
+    let (i0, j0) = (i0 % f.nx, j0 % f.ny);
+    let i1 = if i0 + 1 == f.nx { 0 } else { i0 + 1 };
+    let j1 = if j0 + 1 == f.ny { 0 } else { j0 + 1 };
     let a = f.get(i0, j0) * (1.0 - tx) + f.get(i1, j0) * tx;
     let b = f.get(i0, j1) * (1.0 - tx) + f.get(i1, j1) * tx;
     a * (1.0 - ty) + b * ty
+}
+
+/// `(cos θ_t, sin θ_t)`, `θ_t = 2π t/m`, `t = 0 … m−1`.
+type Angles = std::rc::Rc<[(f64, f64)]>;
+
+thread_local! {
+    /// [`Angles`] per `m`: the frames of a run sample the same circles, so
+    /// the angles are computed once.
+    static ANGLES: std::cell::RefCell<std::collections::HashMap<usize, Angles>> = Default::default();
+}
+
+/// The [`ANGLES`] table of `m` points (kept for at most 64 sizes: a growing
+/// colony changes its circles every frame).
+fn angles(m: usize) -> Angles {
+    ANGLES.with(|a| {
+        let mut a = a.borrow_mut();
+        if a.len() >= 64 && !a.contains_key(&m) {
+            a.clear();
+        }
+        a.entry(m)
+            .or_insert_with(|| {
+                (0..m)
+                    .map(|t| {
+                        let (sin, cos) = (2.0 * std::f64::consts::PI * t as f64 / m as f64).sin_cos();
+                        (cos, sin)
+                    })
+                    .collect()
+            })
+            .clone()
+    })
+}
+
+/// `ξ` at `m ≥ 64` points (≥ 8 per grid spacing of arc) of the circle of
+/// radius `rg` (grid units) around `centre`, starting on the +x axis and
+/// going counter-clockwise.
+fn circle_samples(xi: &Field2, centre: (f64, f64), rg: f64) -> Vec<f64> {
+    let m = ((16.0 * std::f64::consts::PI * rg).ceil() as usize).max(64);
+    angles(m).iter().map(|&(cos, sin)| sample(xi, centre.0 + rg * cos, centre.1 + rg * sin)).collect()
 }
 
 /// Radial wrinkle count on the circle of radius `r` (length units) around
 /// `centre` (grid units): sign changes of `ξ − mean` along the circle, / 2.
 /// Samples at ≥ 8 points per grid spacing of arc (≥ 64 points).
 pub fn wrinkle_count(xi: &Field2, centre: (f64, f64), r: f64) -> f64 {
-    let rg = r / xi.dx;
-    let m = ((16.0 * std::f64::consts::PI * rg).ceil() as usize).max(64);
-    let mut mean = 0.0;
-    for t in 0..m {
-        let th = 2.0 * std::f64::consts::PI * t as f64 / m as f64;
-        mean += sample(xi, centre.0 + rg * th.cos(), centre.1 + rg * th.sin());
-    }
-    mean /= m as f64;
-    let mut changes = 0usize;
-    let mut prev = sample(xi, centre.0 + rg, centre.1) - mean;
-    for t in 1..=m {
-        let th = 2.0 * std::f64::consts::PI * t as f64 / m as f64;
-        let v = sample(xi, centre.0 + rg * th.cos(), centre.1 + rg * th.sin()) - mean;
-        if (v > 0.0) != (prev > 0.0) {
-            changes += 1;
-        }
-        prev = v;
-    }
+    let v = circle_samples(xi, centre, r / xi.dx);
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    let above = |x: f64| x - mean > 0.0;
+    // Going round once: the last sample's neighbour is the first.
+    let changes = (0..v.len()).filter(|&t| above(v[t]) != above(v[(t + 1) % v.len()])).count();
     changes as f64 / 2.0
 }
 
@@ -183,27 +213,22 @@ pub fn count_threshold(xi: &Field2, h: f64) -> f64 {
 /// circle is sampled as in [`wrinkle_count`]; 0 when no sample reaches the
 /// threshold.
 pub fn wrinkle_count_above(xi: &Field2, centre: (f64, f64), r: f64, threshold: f64) -> f64 {
-    let rg = r / xi.dx;
-    let m = ((16.0 * std::f64::consts::PI * rg).ceil() as usize).max(64);
-    let at = |t: usize| {
-        let th = 2.0 * std::f64::consts::PI * t as f64 / m as f64;
-        sample(xi, centre.0 + rg * th.cos(), centre.1 + rg * th.sin())
-    };
-    let mean = (0..m).map(at).sum::<f64>() / m as f64;
-    // The state at the start is the last one the trigger held going round.
+    let v = circle_samples(xi, centre, r / xi.dx);
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
     let state_of = |v: f64| {
-        if v >= threshold {
+        if v - mean >= threshold {
             1
-        } else if v <= -threshold {
+        } else if v - mean <= -threshold {
             -1
         } else {
             0
         }
     };
-    let Some(mut state) = (0..m).rev().map(|t| state_of(at(t) - mean)).find(|&s| s != 0) else { return 0.0 };
+    // The state at the start is the last one the trigger held going round.
+    let Some(mut state) = v.iter().rev().map(|&x| state_of(x)).find(|&s| s != 0) else { return 0.0 };
     let mut flips = 0usize;
-    for t in 0..m {
-        let s = state_of(at(t) - mean);
+    for &x in &v {
+        let s = state_of(x);
         if s != 0 && s != state {
             flips += 1;
             state = s;

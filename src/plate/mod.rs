@@ -390,9 +390,14 @@ impl PlatePipeline {
     /// the pattern radius of the `wrinkles_r*` counts
     /// ([`metrics::radial_order`], [`metrics::normalised_wrinkles`]).
     pub fn orientation_order(&self) -> OrientationOrder {
+        let k = metrics::dominant_wavenumber(&self.state.xi_hat, self.params.n, self.params.dx);
+        self.orientation_order_at(k.unwrap_or(f64::NAN))
+    }
+
+    /// [`Self::orientation_order`] with the dominant wavenumber `k` given.
+    fn orientation_order_at(&self, k: f64) -> OrientationOrder {
         let c = 0.5 * self.params.n as f64;
         let (xi, r) = (&self.state.xi, self.pattern_radius);
-        let k = metrics::dominant_wavenumber(&self.state.xi_hat, self.params.n, self.params.dx).unwrap_or(f64::NAN);
         let a = metrics::count_threshold(xi, self.params.thickness);
         OrientationOrder {
             inner: metrics::radial_order(xi, (c, c), 0.0, 0.5 * r),
@@ -430,10 +435,11 @@ impl PlatePipeline {
     pub fn metrics(&self) -> Vec<(&'static str, f64)> {
         let (lo, hi) = self.state.xi.min_max();
         let max_abs = lo.abs().max(hi.abs());
-        let lambda = self.dominant_wavelength().unwrap_or(f64::NAN);
+        let k = metrics::dominant_wavenumber(&self.state.xi_hat, self.params.n, self.params.dx);
+        let lambda = k.map_or(f64::NAN, |k| 2.0 * std::f64::consts::PI / k);
         let r = self.pattern_radius;
         let counts = self.radial_wrinkle_counts(&[0.25 * r, 0.5 * r, 0.75 * r, 0.95 * r]);
-        let order = self.orientation_order();
+        let order = self.orientation_order_at(k.unwrap_or(f64::NAN));
         let e = self.energy();
         let (core, corona) = self.core_corona_rms();
         let d = &self.solver.derived;

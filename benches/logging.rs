@@ -37,7 +37,16 @@ fn main() {
     let rrd = dir.path().join("run.rrd");
     println!("| scene | steps | headless wall s (median, min–max) | --save wall s | overhead |");
     println!("|---|---|---|---|---|");
-    for (preset, steps) in [("helix_tube", 60_000u64), ("corner_flow", 40_000), ("wrinkles_uniform", 1_000)] {
+    let scenes = [
+        ("helix_tube", 60_000u64),
+        ("corner_flow", 40_000),
+        ("wrinkles_uniform", 1_000),
+        ("wrinkles_corona", 1_500),
+        ("wrinkles_growth", 1_000),
+        ("cells_disc", 14),
+        ("swelling_disc", 3_000),
+    ];
+    for (preset, steps) in scenes {
         let (mut plain, mut saved) = (Vec::new(), Vec::new());
         for k in 0..5 {
             plain.push(wall_s(preset, steps, None, dir.path(), 2 * k));

@@ -49,6 +49,11 @@ const IN_PLANE: [(&str, &str, &str); 6] = [
     ("stress_xy", "plate/stress_xy", "stress σ_xy"),
 ];
 
+/// Grid points per vertex of the film's surface mesh.
+fn surface_stride(n: usize) -> usize {
+    (n / 256).max(1)
+}
+
 /// A field as an image with the symmetric colour range `[−r, r]`.
 fn symmetric_image(path: &str, field: &Field2, r: f64) -> Item {
     Item::Image { path: path.into(), field: field.clone(), range: [-r, r], colormap: Colormap::Turbo }
@@ -191,7 +196,7 @@ impl Model for PlateModel {
         if let Some(xi) = self.field("xi") {
             let r = abs_max(xi, 1e-12);
             items.push(symmetric_image("plate/height", xi, r));
-            let stride = (self.plate.params().n / 256).max(1);
+            let stride = surface_stride(self.plate.params().n);
             // Heights exaggerated so that ±max|ξ| spans a tenth of the domain.
             let z_scale = 0.1 * self.plate.params().n as f64 * self.dx / r;
             let mesh = self.plate.surface_mesh(stride, z_scale);
@@ -261,14 +266,17 @@ impl Model for PlateModel {
     }
 
     fn static_items(&self) -> Vec<Item> {
-        let Some(xi) = self.field("xi") else { return Vec::new() };
-        let stride = (self.plate.params().n / 256).max(1);
-        vec![Item::Mesh {
-            path: "plate/surface".into(),
-            positions: Vec::new(),
-            triangles: crate::plate::mesh::surface_triangles(xi.nx, xi.ny, stride),
-            colors: Vec::new(),
-        }]
+        let mut items = super::poro_view::static_items(&self.plate);
+        if let Some(xi) = self.field("xi") {
+            let stride = surface_stride(self.plate.params().n);
+            items.push(Item::Mesh {
+                path: "plate/surface".into(),
+                positions: Vec::new(),
+                triangles: crate::plate::mesh::surface_triangles(xi.nx, xi.ny, stride),
+                colors: Vec::new(),
+            });
+        }
+        items
     }
 
     fn layout(&self) -> Layout {

@@ -31,6 +31,25 @@ fn ranges(p: &PoroStage) -> [[f64; 2]; 3] {
     [[lo - pad, hi + pad], [0.0, 1.2 * h_max], [-j0, j0]]
 }
 
+/// Grid points per vertex of the surface mesh.
+fn surface_stride(n: usize) -> usize {
+    (n / 128).max(1)
+}
+
+/// The surface mesh's triangles (the grid's, logged once), none without the effect.
+pub fn static_items(plate: &PlatePipeline) -> Vec<Item> {
+    if plate.poro().is_none() {
+        return Vec::new();
+    }
+    let n = plate.params().n;
+    vec![Item::Mesh {
+        path: "poro/surface".into(),
+        positions: Vec::new(),
+        triangles: crate::plate::mesh::surface_triangles(n, n, surface_stride(n)),
+        colors: Vec::new(),
+    }]
+}
+
 /// The frame's items (the plate's deflection `xi` gives the surface's base).
 pub fn frame(plate: &PlatePipeline) -> Vec<Item> {
     let Some(p) = plate.poro() else { return Vec::new() };
@@ -55,7 +74,7 @@ pub fn frame(plate: &PlatePipeline) -> Vec<Item> {
     for (k, z) in top.data.iter_mut().enumerate() {
         *z += p.film.height(k);
     }
-    let stride = (n / 128).max(1);
+    let stride = surface_stride(n);
     let (_, zmax) = top.min_max();
     let z_scale = 0.1 * n as f64 * dx / zmax.abs().max(1e-12);
     let mesh = crate::plate::mesh::surface_mesh(&top, stride, z_scale);
@@ -67,10 +86,11 @@ pub fn frame(plate: &PlatePipeline) -> Vec<Item> {
             heat((p.film.phi(j * n + i) - r_phi[0]) / (r_phi[1] - r_phi[0]))
         })
         .collect();
+    // The triangles are static items ([`static_items`]): a frame updates the vertices.
     items.push(Item::Mesh {
         path: "poro/surface".into(),
         positions: mesh.positions.iter().map(|q| [q[0] as f32, q[1] as f32, q[2] as f32]).collect(),
-        triangles: mesh.triangles,
+        triangles: Vec::new(),
         colors,
     });
     // Liquid flux arrows on a coarse lattice, just above the surface.

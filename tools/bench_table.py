@@ -97,7 +97,8 @@ def main():
         peer = ""
         if group == "plate_step":
             n = next((int(p) for p in full_id.replace("/", " ").split() if p.isdigit()), None)
-            if n in numpy and "lean" in full_id:
+            # The numpy reference implements the uniform film's step only.
+            if n in numpy and "lean" in full_id and "uniform" in full_id:
                 peer = f"numpy {numpy[n]:.3g} ms: {numpy[n] * 1e6 / ns:.2f}×"
         if group == "tv512" and skimage and "split_bregman" in full_id:
             case = "isotropic" if "anisotropic" not in full_id else "anisotropic"

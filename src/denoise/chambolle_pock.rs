@@ -79,7 +79,7 @@
 //! no parallel sweep.
 
 use super::energy::{gap_error_bound, rof_dual_energy, rof_energy};
-use super::{GapSchedule, Iterate, TvMethod, TvParams, TvReport};
+use super::{Iterate, TvMethod, TvParams, TvReport};
 use crate::field::Field2;
 
 /// `L² = ‖∇‖²` bound for 2D forward differences with Neumann boundaries (CP §6.1).
@@ -166,39 +166,22 @@ impl ChambollePock {
         self.reset(f_obs);
         let (mu, gamma) = (p.mu, p.mu);
         let (mut tau, mut sigma) = (steps.tau0, 1.0 / (steps.tau0 * L_SQUARED));
-        let mut schedule = GapSchedule::default();
-        let mut bound_at: Option<(usize, f64)> = None;
-        let mut report = TvReport { iterations: 0, final_change: f64::INFINITY, converged: false, error_bound: None };
+        let mut stop = super::Stopping::new(p);
         for k in 1..=p.max_iter {
             let theta = if steps.accelerate { 1.0 / (1.0 + 2.0 * gamma * tau).sqrt() } else { 1.0 };
             let sq = self.iterate(f, &f_obs.data, nx, ny, tv, Step { tau, sigma, mu, theta });
             tau *= theta;
             sigma /= theta;
             let change = (sq / n as f64).sqrt();
-            report = TvReport { iterations: k, final_change: change, converged: change < p.tol, error_bound: None };
-            if !change.is_finite() {
-                return report;
+            if let Err(diverged) = stop.record(k, change) {
+                return diverged;
             }
             observer(&Iterate { iteration: k, change, f });
-            if report.converged {
+            if stop.done(k, || self.error_bound(f, f_obs, tv, mu)) {
                 break;
             }
-            if let Some(target) = p.target_error
-                && schedule.due(k)
-            {
-                let bound = self.error_bound(f, f_obs, tv, mu);
-                bound_at = Some((k, bound));
-                if bound <= target {
-                    report.converged = true;
-                    break;
-                }
-            }
         }
-        report.error_bound = Some(match bound_at {
-            Some((k, b)) if k == report.iterations => b,
-            _ => self.error_bound(f, f_obs, tv, mu),
-        });
-        report
+        stop.finish(|| self.error_bound(f, f_obs, tv, mu))
     }
 
     /// Certified RMS distance of `f` to the minimiser from the duality gap

@@ -341,6 +341,65 @@ impl GapSchedule {
     }
 }
 
+/// The stopping rules of the 2D solvers, applied after each iteration: the
+/// RMS change below `tol`, or (with [`TvParams::target_error`]) the
+/// certified bound at most the target, evaluated on a [`GapSchedule`]. The
+/// last bound is kept, so a solve that stops on it reports it without a
+/// second evaluation.
+pub(crate) struct Stopping {
+    tol: f64,
+    target: Option<f64>,
+    schedule: GapSchedule,
+    bound_at: Option<(usize, f64)>,
+    report: TvReport,
+}
+
+impl Stopping {
+    /// The rules of `p`, before the first iteration.
+    pub(crate) fn new(p: &TvParams) -> Self {
+        Self {
+            tol: p.tol,
+            target: p.target_error,
+            schedule: GapSchedule::default(),
+            bound_at: None,
+            report: TvReport { iterations: 0, final_change: f64::INFINITY, converged: false, error_bound: None },
+        }
+    }
+
+    /// Records iteration `k` and its RMS change; `Err` with the report (no
+    /// bound) when the change is not finite: the solve has diverged.
+    pub(crate) fn record(&mut self, k: usize, change: f64) -> Result<(), TvReport> {
+        self.report = TvReport { iterations: k, final_change: change, converged: change < self.tol, error_bound: None };
+        if change.is_finite() { Ok(()) } else { Err(self.report) }
+    }
+
+    /// True when the solve stops after iteration `k`: the change met `tol`,
+    /// or the target is set, due, and `bound()` meets it.
+    pub(crate) fn done(&mut self, k: usize, bound: impl FnOnce() -> f64) -> bool {
+        if self.report.converged {
+            return true;
+        }
+        let Some(target) = self.target else { return false };
+        if !self.schedule.due(k) {
+            return false;
+        }
+        let b = bound();
+        self.bound_at = Some((k, b));
+        self.report.converged = b <= target;
+        self.report.converged
+    }
+
+    /// The report, with the certified bound of the last iterate (the one
+    /// just evaluated, else `certify()`).
+    pub(crate) fn finish(mut self, certify: impl FnOnce() -> f64) -> TvReport {
+        self.report.error_bound = Some(match self.bound_at {
+            Some((k, b)) if k == self.report.iterations => b,
+            _ => certify(),
+        });
+        self.report
+    }
+}
+
 /// Denoises `f_obs` with the ROF model (see module docs).
 ///
 /// Returns the filtered field (same shape and spacing) and a report.

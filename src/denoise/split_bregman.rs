@@ -137,9 +137,7 @@ impl SplitBregman {
         }
         self.reset(nx, ny, p.inner_sweeps > 1, p.target_error.is_some());
         let c = Coeffs::new(p.mu, p.lambda);
-        let mut schedule = super::GapSchedule::default();
-        let mut bound_at: Option<(usize, f64)> = None;
-        let mut report = TvReport { iterations: 0, final_change: f64::INFINITY, converged: false, error_bound: None };
+        let mut stop = super::Stopping::new(p);
         for k in 1..=p.max_iter {
             if p.inner_sweeps > 1 {
                 self.f_prev.copy_from_slice(f);
@@ -149,30 +147,15 @@ impl SplitBregman {
             }
             let sq = self.sweep(f, &f_obs.data, nx, ny, tv, &c, true);
             let change = if p.inner_sweeps > 1 { super::rms_diff(f, &self.f_prev) } else { (sq / n as f64).sqrt() };
-            report = TvReport { iterations: k, final_change: change, converged: change < p.tol, error_bound: None };
-            if !change.is_finite() {
-                return report;
+            if let Err(diverged) = stop.record(k, change) {
+                return diverged;
             }
             observer(&Iterate { iteration: k, change, f });
-            if report.converged {
+            if stop.done(k, || self.intermediate_bound(f, f_obs, tv, &c)) {
                 break;
             }
-            if let Some(target) = p.target_error
-                && schedule.due(k)
-            {
-                let bound = self.intermediate_bound(f, f_obs, tv, &c);
-                bound_at = Some((k, bound));
-                if bound <= target {
-                    report.converged = true;
-                    break;
-                }
-            }
         }
-        report.error_bound = Some(match bound_at {
-            Some((k, b)) if k == report.iterations => b,
-            _ => self.certify(f, f_obs, tv, &c),
-        });
-        report
+        stop.finish(|| self.certify(f, f_obs, tv, &c))
     }
 
     /// [`Self::certify`] without touching the iteration state: `p = λ b`

@@ -31,10 +31,6 @@ pub struct PlateModel {
     /// at the first frame where the field is non-zero (0 = not yet fixed);
     /// with the automaton, widened whenever a frame exceeds it.
     ranges: [f64; 6],
-    /// The residual strain image last logged: it is logged again only when
-    /// it changed (the film alone never changes it; a coupled scene does at
-    /// every coupling).
-    logged_residual: Option<Field2>,
 }
 
 /// In-plane fields logged as images: total strain (eq. `strain`,
@@ -100,7 +96,7 @@ impl PlateModel {
         }
         let spec = p.residual.clone().unwrap_or(ResidualStrainSpec::None);
         let plate = PlatePipeline::new(&params, spec, p.seed).map_err(|e| BuildError::Setup(e.to_string()))?;
-        let mut m = Self { plate, cells, coupling, steps: 0, dx: params.dx, ranges: [0.0; 6], logged_residual: None };
+        let mut m = Self { plate, cells, coupling, steps: 0, dx: params.dx, ranges: [0.0; 6] };
         m.couple().map_err(|e| BuildError::Setup(e.message))?;
         // After the automaton's first footprint: the colony's water starts there.
         if scene.has(Effect::Poroelastic)
@@ -209,11 +205,8 @@ impl Model for PlateModel {
                 colors,
             });
         }
-        if let Some(f) = self.field("residual_xx")
-            && self.logged_residual.as_ref() != Some(f)
-        {
+        if let Some(f) = self.field("residual_xx") {
             items.push(symmetric_image("plate/residual_xx", f, abs_max(f, 1e-12)));
-            self.logged_residual = Some(f.clone());
         }
         // A range fixed for the run keeps the colours comparable between
         // frames (relaxation and wrinkling change the extremes); it is at

@@ -262,6 +262,7 @@ impl Drop for Logger {
 
 fn run(rec: Option<RecordingStream>, file: Option<PathBuf>, mut csv: Option<CsvSink>, rx: Receiver<Msg>) -> u64 {
     let mut logged = 0;
+    let mut images = LastImages::default();
     for msg in rx {
         match msg {
             Msg::Static(items) => {
@@ -276,6 +277,9 @@ fn run(rec: Option<RecordingStream>, file: Option<PathBuf>, mut csv: Option<CsvS
                     rec.set_time_sequence("step", f.step as i64);
                     rec.set_duration_secs("sim_time", f.time);
                     for it in &f.items {
+                        if images.unchanged(it) {
+                            continue;
+                        }
                         log_item(rec, it, false);
                     }
                     log_metrics(rec, &f.metrics);
@@ -317,6 +321,27 @@ fn run(rec: Option<RecordingStream>, file: Option<PathBuf>, mut csv: Option<CsvS
         }
     }
     logged
+}
+
+/// The image last logged at each path: an image equal to it (same field,
+/// range and colour map) is not logged again, since the viewer shows the
+/// latest one anyway (a film's residual strain, fixed for the run, is
+/// logged once). Kept by the logger thread, so a frame dropped on the way
+/// cannot leave an image out.
+#[derive(Default)]
+struct LastImages(std::collections::HashMap<String, Item>);
+
+impl LastImages {
+    /// True when `item` is an image equal to the last one at its path;
+    /// otherwise remembers it (images only) and returns false.
+    fn unchanged(&mut self, item: &Item) -> bool {
+        let Item::Image { path, .. } = item else { return false };
+        if self.0.get(path) == Some(item) {
+            return true;
+        }
+        self.0.insert(path.clone(), item.clone());
+        false
+    }
 }
 
 /// Writes the current state as its own recording: the static geometry, one

@@ -79,29 +79,15 @@
 //! no parallel sweep.
 
 use super::energy::{gap_error_bound, rof_dual_energy, rof_energy};
-use super::{Iterate, TvMethod, TvParams, TvReport};
+use super::{Iterate, TvParams, TvReport};
 use crate::field::Field2;
 
 /// `L² = ‖∇‖²` bound for 2D forward differences with Neumann boundaries (CP §6.1).
 pub const L_SQUARED: f64 = 8.0;
 
-/// Which TV the solver uses (the projection onto the dual ball).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Tv {
-    /// Dual ball `|p| ≤ 1` per pixel (Euclidean).
-    Isotropic,
-    /// Dual box `|p^x|, |p^y| ≤ 1`.
-    Anisotropic,
-}
-
-impl Tv {
-    fn method(self) -> TvMethod {
-        match self {
-            Tv::Isotropic => TvMethod::Isotropic,
-            Tv::Anisotropic => TvMethod::Anisotropic,
-        }
-    }
-}
+/// Which TV the solver uses: the projection onto the dual ball per pixel,
+/// `|p| ≤ 1` (isotropic) or `|p^x|, |p^y| ≤ 1` (anisotropic).
+pub use super::split_bregman::Tv;
 
 /// Step-size policy (crate-internal: the tests compare against the plain
 /// Algorithm 1).
@@ -318,7 +304,7 @@ fn primal_row(f: &mut [f64], fbar: &mut [f64], g: &[f64], px: &[f64], py: &[f64]
 #[cfg(test)]
 mod tests {
     use super::super::test_images::Synthetic;
-    use super::super::{TvSolver, TvWorkspace, denoise, denoise_into};
+    use super::super::{TvMethod, TvSolver, TvWorkspace, denoise, denoise_into};
     use super::*;
 
     fn params(method: TvMethod, mu: f64) -> TvParams {

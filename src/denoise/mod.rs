@@ -433,15 +433,14 @@ pub fn denoise_observed(
     p.validate()?;
     check_input(f_obs)?;
     reshape_like(out, f_obs);
-    use chambolle_pock::Tv as Cp;
-    use split_bregman::Tv as Sb;
+    use split_bregman::Tv;
     let f = &mut out.data;
     let report = match (p.resolved_solver(), p.method) {
         (_, TvMethod::Paper1d) => ws.chain.solve(&f_obs.data, rof1d::Sweep::GaussSeidel, p, f, observer),
-        (TvSolver::SplitBregman, TvMethod::Isotropic) => ws.sb.solve(f_obs, Sb::Isotropic, p, f, observer),
-        (TvSolver::SplitBregman, TvMethod::Anisotropic) => ws.sb.solve(f_obs, Sb::Anisotropic, p, f, observer),
-        (TvSolver::ChambollePock, TvMethod::Isotropic) => ws.cp.solve(f_obs, Cp::Isotropic, p, f, observer),
-        (TvSolver::ChambollePock, TvMethod::Anisotropic) => ws.cp.solve(f_obs, Cp::Anisotropic, p, f, observer),
+        (TvSolver::SplitBregman, TvMethod::Isotropic) => ws.sb.solve(f_obs, Tv::Isotropic, p, f, observer),
+        (TvSolver::SplitBregman, TvMethod::Anisotropic) => ws.sb.solve(f_obs, Tv::Anisotropic, p, f, observer),
+        (TvSolver::ChambollePock, TvMethod::Isotropic) => ws.cp.solve(f_obs, Tv::Isotropic, p, f, observer),
+        (TvSolver::ChambollePock, TvMethod::Anisotropic) => ws.cp.solve(f_obs, Tv::Anisotropic, p, f, observer),
         (TvSolver::Auto, _) => unreachable!("resolved_solver never returns Auto"),
     };
     check_output(report, out)

@@ -62,7 +62,7 @@ use super::recurrence;
 use super::{Iterate, TvMethod, TvParams, TvReport};
 use crate::field::Field2;
 
-/// Which TV the 2D solver uses.
+/// Which TV a 2D solver uses (split Bregman and Chambolle–Pock alike).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Tv {
     /// `|∇f| = √((∇_x f)² + (∇_y f)²)`, 2-vector shrinkage.
@@ -164,7 +164,7 @@ impl SplitBregman {
         self.dual_x.copy_from_slice(&self.tx);
         self.dual_y.copy_from_slice(&self.ty);
         dual_from_t(&mut self.dual_x, &mut self.dual_y, tv, c);
-        let method = tv_method(tv);
+        let method = tv.method();
         let primal = rof_energy(f, f_obs, c.mu, method);
         let dual = rof_dual_energy(&self.dual_x, &self.dual_y, f_obs, c.mu, method);
         gap_error_bound(primal, dual, c.mu, f.len())
@@ -175,7 +175,7 @@ impl SplitBregman {
     /// Overwrites `t` with `p`; the next solve resets it.
     fn certify(&mut self, f: &[f64], f_obs: &Field2, tv: Tv, c: &Coeffs) -> f64 {
         dual_from_t(&mut self.tx, &mut self.ty, tv, c);
-        let method = tv_method(tv);
+        let method = tv.method();
         let primal = rof_energy(f, f_obs, c.mu, method);
         let dual = rof_dual_energy(&self.tx, &self.ty, f_obs, c.mu, method);
         gap_error_bound(primal, dual, c.mu, f.len())
@@ -248,10 +248,13 @@ impl SplitBregman {
     }
 }
 
-fn tv_method(tv: Tv) -> TvMethod {
-    match tv {
-        Tv::Isotropic => TvMethod::Isotropic,
-        Tv::Anisotropic => TvMethod::Anisotropic,
+impl Tv {
+    /// The [`TvMethod`] this TV is.
+    pub(crate) fn method(self) -> TvMethod {
+        match self {
+            Tv::Isotropic => TvMethod::Isotropic,
+            Tv::Anisotropic => TvMethod::Anisotropic,
+        }
     }
 }
 

@@ -57,7 +57,7 @@ fn tol_sweep(opts: &StudyOptions, s: &CellsPipeline) -> Result<Sweep, StudyError
     let mut samples = Vec::new();
     for &tol in tols {
         let (time, c) = time_repeats(opts.repeats, || Ok::<_, StudyError>(nutrient(s, tol)))?;
-        let err = c.iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / c0;
+        let err = max_abs_diff(&c, &reference) / c0;
         if !err.is_finite() {
             return Err(model_error("cells", "cells.tol", tol, "non-finite nutrient field"));
         }

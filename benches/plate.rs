@@ -15,7 +15,7 @@ use biofilm::plate::{FilmLayout, PlateParams, PlatePipeline, ResidualStrainSpec,
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
 fn scene(n: usize, corona: bool, parallel: bool) -> PlatePipeline {
-    scene_with(n, corona, PlateParams { parallel, ..PlateParams::default() })
+    scene_with(n, corona, PlateParams { parallel: Some(parallel), ..PlateParams::default() })
 }
 
 fn scene_with(n: usize, corona: bool, base: PlateParams) -> PlatePipeline {

@@ -32,7 +32,7 @@ pub fn ms_per_step(
     let r = 0.35 * n as f64;
     let p = PlateParams {
         n,
-        parallel,
+        parallel: Some(parallel),
         layout: if variable_modulus {
             super::FilmLayout::Corona { core_radius: 0.5 * r, radius: r, edge: 3.0, corona_ratio: 0.2 }
         } else {

@@ -112,10 +112,12 @@ pub struct PlateParams {
     pub noise: f64,
     /// Use the rayon pool for the step's two passes (blocks of spectrum
     /// rows, runs of grid rows; at most 8 threads) and the set-up FFTs.
-    /// Default false: on two cores the step is bound by memory bandwidth
-    /// and a busy second core costs more than it gives (docs/performance.md,
-    /// "Plate step"). Worth trying on more cores at ≥ 512².
-    pub parallel: bool,
+    /// Unset (the default): the pool when `n` ≥ 128 and it has more than
+    /// one thread ([`PlateParams::uses_pool`]; on the 2-core machines it is
+    /// 1.3–1.5× faster from 128² up, slower at 32² and 64²: see
+    /// docs/performance.md, "Plate step"). The results are the same either
+    /// way.
+    pub parallel: Option<bool>,
     /// 2/3-rule dealiasing (Orszag): after every step the deflection and
     /// the in-plane displacement keep only the modes with `|k_x|, |k_y| ≤
     /// n/3 · 2π/L` (two thirds of the grid's largest wavenumber), so the
@@ -147,7 +149,7 @@ impl Default for PlateParams {
             ref_factor: 1.0,
             stress_stab: 1.0,
             noise: 1e-3,
-            parallel: false,
+            parallel: None,
             dealias: false,
             stepper: Stepper::Imex,
         }
@@ -195,7 +197,17 @@ pub struct PlateGroups {
     pub t_relax: f64,
 }
 
+/// Smallest grid for which an unset `plate.parallel` uses the pool (on two
+/// cores: 1.3–1.5× faster at 128² and up, 10–50% slower at 32² and 64²).
+pub const POOL_MIN_N: usize = 128;
+
 impl PlateParams {
+    /// Whether the step runs on the rayon pool: `parallel` when set, else
+    /// when `n ≥` [`POOL_MIN_N`] and the pool has more than one thread.
+    pub fn uses_pool(&self) -> bool {
+        self.parallel.unwrap_or(self.n >= POOL_MIN_N && rayon::current_num_threads() > 1)
+    }
+
     /// Checks ranges; the key names the offending field.
     pub fn validate(&self) -> Result<(), Invalid> {
         positive("young", self.young)?;

@@ -83,7 +83,7 @@ impl ReferenceSolver {
     /// list for `material`. `params` must be validated.
     pub fn new(params: &PlateParams, material: &Material) -> Self {
         let n = params.n;
-        let fft = Fft2::new(n, params.parallel);
+        let fft = Fft2::new(n, params.uses_pool());
         let nh = fft.nh();
         let l = n as f64 * params.dx;
         let tau = 2.0 * std::f64::consts::PI / l;

@@ -346,7 +346,7 @@ impl SpectralSolver {
     /// list for `material`. `params` must be validated.
     pub fn new(params: &PlateParams, material: &Material) -> Self {
         let n = params.n;
-        let fft = Fft2::new(n, params.parallel);
+        let fft = Fft2::new(n, params.uses_pool());
         let nh = fft.nh();
         let l = n as f64 * params.dx;
         let tau = 2.0 * std::f64::consts::PI / l;
@@ -395,7 +395,7 @@ impl SpectralSolver {
             check: 0.0,
             variable: false,
             stages: Vec::new(),
-            passes: Passes::new(n, params.parallel),
+            passes: Passes::new(n, params.uses_pool()),
             fft,
             derived,
         };

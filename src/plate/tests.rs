@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 use super::*;
 
 fn base(n: usize) -> PlateParams {
-    PlateParams { n, noise: 0.0, parallel: false, ..PlateParams::default() }
+    PlateParams { n, noise: 0.0, parallel: Some(false), ..PlateParams::default() }
 }
 
 /// `A cos(2π (mx i + my j)/n)`.
@@ -369,7 +369,7 @@ fn parallel_matches_serial() {
     let p = PlateParams { noise: 1e-3, ..base(64) };
     let spec = ResidualStrainSpec::Equibiaxial { sigma0: 0.1 };
     let mut a = PlatePipeline::new(&p, spec.clone(), 1).unwrap();
-    let mut b = PlatePipeline::new(&PlateParams { parallel: true, ..p.clone() }, spec, 1).unwrap();
+    let mut b = PlatePipeline::new(&PlateParams { parallel: Some(true), ..p.clone() }, spec, 1).unwrap();
     a.run(50).unwrap();
     b.run(50).unwrap();
     assert!(a.state().xi.rms_diff(&b.state().xi) < 1e-12 * (1.0 + a.state().xi.rms()));
@@ -419,7 +419,7 @@ fn fft_timing() {
 #[ignore]
 fn step_loop() {
     let n = std::env::var("PLATE_N").ok().and_then(|v| v.parse().ok()).unwrap_or(256);
-    let p = PlateParams { n, parallel: false, ..PlateParams::default() };
+    let p = PlateParams { n, parallel: Some(false), ..PlateParams::default() };
     let spec = ResidualStrainSpec::Disc { radius: 0.35 * n as f64, edge: 3.0, strain: 0.06 };
     let mut s = PlatePipeline::new(&p, spec, 1).unwrap();
     // CPU time of this thread (schedstat, ns): insensitive to being
@@ -443,7 +443,7 @@ fn step_loop() {
 fn store_ab_timing() {
     let n = std::env::var("PLATE_N").ok().and_then(|v| v.parse().ok()).unwrap_or(256);
     let parallel = std::env::var("PLATE_PARALLEL").is_ok();
-    let p = PlateParams { n, parallel, ..PlateParams::default() };
+    let p = PlateParams { n, parallel: Some(parallel), ..PlateParams::default() };
     let spec = ResidualStrainSpec::Disc { radius: 0.35 * n as f64, edge: 3.0, strain: 0.06 };
     let mut s = PlatePipeline::new(&p, spec, 1).unwrap();
     s.run(5).unwrap();
@@ -490,7 +490,7 @@ fn every_term_scene(n: usize, parallel: bool) -> PlatePipeline {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
     let r = 0.35 * n as f64;
     let layout = FilmLayout::Corona { core_radius: 0.5 * r, radius: r, edge: 3.0, corona_ratio: 0.2 };
-    let p = PlateParams { layout, parallel, ..base(n) };
+    let p = PlateParams { layout, parallel: Some(parallel), ..base(n) };
     let mut res = ResidualStrain::disc(n, 1.0, r, 3.0, 0.1);
     for f in [&mut res.xx, &mut res.yy, &mut res.xy] {
         f.data.iter_mut().for_each(|v| *v += rng.random_range(-0.02..0.02));
@@ -684,7 +684,7 @@ fn fused_vs_reference_timing() {
     let sizes: Vec<usize> =
         std::env::var("PLATE_N").ok().and_then(|v| v.parse().ok()).map_or(vec![256, 512], |n| vec![n]);
     for n in sizes {
-        let p = PlateParams { n, parallel: false, ..PlateParams::default() };
+        let p = PlateParams { n, parallel: Some(false), ..PlateParams::default() };
         let spec = ResidualStrainSpec::Disc { radius: 0.35 * n as f64, edge: 3.0, strain: 0.06 };
         let mut s = PlatePipeline::new(&p, spec, 1).unwrap();
         s.run(5).unwrap();

@@ -30,7 +30,7 @@ const T: f64 = 25.6;
 
 /// Measured growth rate of mode (MODE, 0) and the theoretical rate.
 pub fn growth_rate(dt: f64, stress_stab: f64, stepper: Stepper) -> Result<(f64, f64), crate::plate::PlateError> {
-    let p = PlateParams { n: N, dt, noise: 0.0, parallel: false, stress_stab, stepper, ..PlateParams::default() };
+    let p = PlateParams { n: N, dt, noise: 0.0, parallel: Some(false), stress_stab, stepper, ..PlateParams::default() };
     let sigma0 = 2.0 * p.groups(0.0).n_c / p.thickness;
     let res = ResidualStrain::uniaxial_stress(N, p.dx, sigma0, p.young, p.poisson);
     let mut s = PlatePipeline::new(&p, res, 0)?;

@@ -64,32 +64,68 @@ impl Tridiagonal {
 
     /// Solves the system; the solution replaces `rhs`. O(m), no allocation.
     ///
-    /// Forward elimination and back substitution without pivoting (Thomas
-    /// algorithm, Golub & Van Loan, *Matrix Computations*, §4.3.6), safe for
-    /// the symmetric positive definite and diagonally dominant systems it is
-    /// used on; a vanishing pivot is reported, never divided by.
+    /// Gaussian elimination without pivoting from both ends at once (a
+    /// *twisted* factorisation, "burn at both ends": Golub & Van Loan,
+    /// *Matrix Computations*, §4.3.6 for the one-ended Thomas algorithm).
+    /// Rows `0..k` are eliminated downwards to `x_i + c_i x_{i+1} = d_i`, rows
+    /// `k+1..m` upwards to `x_i + c_i x_{i−1} = d_i`, with `k = m/2`; row `k`
+    /// then gives `x_k`, and the back substitution runs outwards. The two
+    /// halves are independent chains of one division per row, interleaved
+    /// in one loop, so each waits on the other's latency only half as long
+    /// as a single sweep down the whole system. As safe as the one-ended
+    /// algorithm for the symmetric positive definite and diagonally
+    /// dominant systems it is used on; a vanishing pivot is reported, never
+    /// divided by.
     pub fn solve(&mut self) -> Result<(), SingularPivot> {
         let m = self.diag.len();
         if m == 0 {
             return Ok(());
         }
         let (u, l, b, d, c) = (&self.upper, &self.lower, &self.diag, &mut self.rhs, &mut self.scratch);
-        let mut pivot = b[0];
-        if !(pivot.abs() > f64::MIN_POSITIVE) || !pivot.is_finite() {
-            return Err(SingularPivot { row: 0, pivot });
-        }
-        c[0] = u[0] / pivot;
-        d[0] /= pivot;
-        for i in 1..m {
-            pivot = b[i] - l[i - 1] * c[i - 1];
-            if !(pivot.abs() > f64::MIN_POSITIVE) || !pivot.is_finite() {
-                return Err(SingularPivot { row: i, pivot });
+        let check = |row: usize, pivot: f64| {
+            if pivot.abs() > f64::MIN_POSITIVE && pivot.is_finite() {
+                Ok(())
+            } else {
+                Err(SingularPivot { row, pivot })
             }
-            c[i] = if i + 1 < m { u[i] / pivot } else { 0.0 };
-            d[i] = (d[i] - l[i - 1] * d[i - 1]) / pivot;
+        };
+        let k = m / 2;
+        let (n_top, n_bottom) = (k, m - 1 - k);
+        // (c, d) of the row last eliminated from the top and from the bottom.
+        let (mut ct, mut dt, mut cb, mut db) = (0.0, 0.0, 0.0, 0.0);
+        for t in 0..n_top {
+            let i = t;
+            let lo = if i > 0 { l[i - 1] } else { 0.0 };
+            let p = b[i] - lo * ct;
+            check(i, p)?;
+            ct = u[i] / p;
+            dt = (d[i] - lo * dt) / p;
+            (c[i], d[i]) = (ct, dt);
+            if t < n_bottom {
+                let j = m - 1 - t;
+                let up = if j + 1 < m { u[j] } else { 0.0 };
+                let q = b[j] - up * cb;
+                check(j, q)?;
+                cb = l[j - 1] / q;
+                db = (d[j] - up * db) / q;
+                (c[j], d[j]) = (cb, db);
+            }
         }
-        for i in (0..m - 1).rev() {
-            d[i] -= c[i] * d[i + 1];
+        let lo = if k > 0 { l[k - 1] } else { 0.0 };
+        let up = if k + 1 < m { u[k] } else { 0.0 };
+        let p = b[k] - lo * ct - up * cb;
+        check(k, p)?;
+        d[k] = (d[k] - lo * dt - up * db) / p;
+        let (mut xt, mut xb) = (d[k], d[k]);
+        for t in 1..=n_top {
+            let i = k - t;
+            xt = d[i] - c[i] * xt;
+            d[i] = xt;
+            if t <= n_bottom {
+                let j = k + t;
+                xb = d[j] - c[j] * xb;
+                d[j] = xb;
+            }
         }
         Ok(())
     }
@@ -163,8 +199,15 @@ mod tests {
 
     #[test]
     fn thomas_matches_dense_solve() {
-        // A diagonally dominant non-symmetric tridiagonal system against nalgebra's LU.
-        let m = 7;
+        // Diagonally dominant non-symmetric tridiagonal systems against
+        // nalgebra's LU, at sizes that put the two-ended elimination's
+        // meeting row at both parities and at the ends.
+        for m in [1, 2, 3, 4, 7, 8, 33] {
+            thomas_matches_dense_solve_at(m);
+        }
+    }
+
+    fn thomas_matches_dense_solve_at(m: usize) {
         let mut t = Tridiagonal::default();
         t.reset(m);
         let mut dense = nalgebra::DMatrix::<f64>::zeros(m, m);
@@ -179,12 +222,14 @@ mod tests {
             }
             t.rhs[i] = (i as f64).sin() + 0.5;
         }
+        let (diag, upper, lower) = (t.diag.clone(), t.upper.clone(), t.lower.clone());
         let b = nalgebra::DVector::from_vec(t.rhs.clone());
         let x = dense.lu().solve(&b).expect("dense solve");
         t.solve().expect("thomas");
         for i in 0..m {
-            assert!((t.rhs[i] - x[i]).abs() < 1e-14, "row {i}: {} vs {}", t.rhs[i], x[i]);
+            assert!((t.rhs[i] - x[i]).abs() < 1e-14, "m = {m}, row {i}: {} vs {}", t.rhs[i], x[i]);
         }
+        assert!(t.diag == diag && t.upper == upper && t.lower == lower, "m = {m}: the matrix changed");
     }
 
     #[test]

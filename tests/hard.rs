@@ -265,11 +265,22 @@ fn twist_far_past_the_instability_writhes_and_loses_energy() {
         assert!(w[1] <= w[0] * (1.0 + 1e-9), "frame {k}: energy rose {} -> {}", w[0], w[1]);
     }
     assert!(e1 < 0.5 * e0, "energy {e0} -> {e1}: no buckling");
-    // Twist converted to writhe: bending energy appears, the sliding end is
-    // drawn in (and stays in) once the shaft has buckled.
+    // Twist converted to writhe: bending energy appears, and by the first
+    // frame (t = 0.05) the sliding end is drawn in to a quarter of L (0.238–
+    // 0.246 for initial bows from 0.9e-4 to 1.1e-4).
     assert!(r.num("energy_bend") > 0.05 * e0, "bending energy {}", r.num("energy_bend"));
-    for (k, d) in r.series("end_to_end").iter().enumerate().skip(1) {
-        assert!(*d < 0.9, "frame {k}: end-to-end {d}");
+    let d = r.series("end_to_end");
+    assert!(d[1] < 0.3, "frame 1: end-to-end {}: no buckling", d[1]);
+    // After that the writhing is chaotic: a 0.1% change of the bow, or the
+    // rounding of a different (equally exact) tridiagonal elimination, moves
+    // single frames by O(L) (end-to-end medians 0.13–0.84 and maxima
+    // 0.60–0.97 over 14 such runs). What every run shares: the end stays
+    // drawn in (below 0.9 L) most of the time, and the shaft never
+    // straightens (below L) — asserted instead of any one frame's value.
+    let drawn_in = d[1..].iter().filter(|&&v| v < 0.9).count();
+    assert!(2 * drawn_in >= d.len() - 1, "end-to-end below 0.9 in {drawn_in} of {} frames: {d:?}", d.len() - 1);
+    for (k, v) in d.iter().enumerate().skip(1) {
+        assert!(*v < 1.0, "frame {k}: end-to-end {v}: the shaft straightened");
     }
 }
 

@@ -40,7 +40,7 @@ fn sizes() -> Vec<usize> {
 fn split(n: usize, s: &CellsPipeline) {
     let mut t = s.clone();
     let before = t.stage_seconds().to_vec();
-    t.step().expect("split step");
+    rayon::scope(|_| t.step().expect("split step"));
     let dt: Vec<f64> = t.stage_seconds().iter().zip(&before).map(|(a, b)| a - b).collect();
     let total: f64 = dt.iter().sum();
     let mut diffusion = 0.0;
@@ -75,7 +75,8 @@ fn cells(c: &mut Criterion) {
         split(n, &s);
         g.throughput(Throughput::Elements((n * n) as u64));
         g.bench_function(BenchmarkId::from_parameter(n), |b| {
-            b.iter_batched(|| s.clone(), |mut s| s.step().expect("step"), BatchSize::LargeInput)
+            // On a pool worker, as `biofilm run` steps a model (src/sim/runner.rs).
+            b.iter_batched(|| s.clone(), |mut s| rayon::scope(|_| s.step().expect("step")), BatchSize::LargeInput)
         });
     }
     g.finish();

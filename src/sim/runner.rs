@@ -248,7 +248,11 @@ pub fn run(
     let (ptx, prx) = bounded::<Progress>(1);
     let handle = std::thread::Builder::new()
         .name("biofilm-sim".into())
-        .spawn(move || simulate(model, logger, cfg, controls, ptx))
+        // The loop runs on a rayon worker, so the models' parallel passes
+        // split work from inside the pool instead of injecting every pass
+        // into it and sleeping until it is done (docs/performance.md,
+        // "Logging overhead": 11–26% faster runs of the pooled scenes).
+        .spawn(move || rayon::scope(|_| simulate(model, logger, cfg, controls, ptx)))
         .expect("spawning the simulation thread");
     for p in prx {
         on_progress(&p);

@@ -13,7 +13,7 @@ KERNELS = {
     "rod_step_all_effects": (
         "node-step",
         "≤ 100 ns per node-step at n = 100 and 1000",
-        "compute: a serial Thomas elimination per projection iteration (a division on the chain per edge)",
+        "latency: a tridiagonal elimination per projection iteration, a division per row on its chain (eliminated from both ends: two chains of n/2)",
     ),
     "rod_step_self_contact": ("step", "self-contact within 1.3× of the step without it", "as above, plus the neighbour list"),
     "plate_step": (
@@ -24,7 +24,7 @@ KERNELS = {
     "cells_step": (
         "column-step",
         "≤ 1 s per step at 512²",
-        "memory: a V-cycle streams ~450 B per fine tile below the column tops (~1 GB at 512², ~100 ms at ~10 GB/s)",
+        "memory and latency: a V-cycle streams ~450 B per fine tile below the column tops (~1 GB at 512²) and each column solve is a division chain (two columns interleaved); the division stage is serial and latency-bound (~9 µs per division)",
     ),
     "tv512": (
         "process",

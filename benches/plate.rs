@@ -13,6 +13,7 @@
 use biofilm::plate::poro::PoroParams;
 use biofilm::plate::{FilmLayout, PlateParams, PlatePipeline, ResidualStrainSpec, Stepper};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use std::time::{Duration, Instant};
 
 fn scene(n: usize, corona: bool, parallel: bool) -> PlatePipeline {
     scene_with(n, corona, PlateParams { parallel: Some(parallel), ..PlateParams::default() })
@@ -32,6 +33,19 @@ fn scene_with(n: usize, corona: bool, base: PlateParams) -> PlatePipeline {
     s
 }
 
+/// Wall time of `iters` calls of `f` on a rayon worker, as `biofilm run`
+/// steps a model (src/sim/runner.rs): the parallel passes then split work
+/// inside the pool instead of being injected into it one by one.
+fn on_pool(iters: u64, f: &mut (impl FnMut() + Send)) -> Duration {
+    rayon::scope(|_| {
+        let t0 = Instant::now();
+        for _ in 0..iters {
+            f();
+        }
+        t0.elapsed()
+    })
+}
+
 fn plate(c: &mut Criterion) {
     let mut g = c.benchmark_group("plate_step");
     g.sample_size(20);
@@ -43,9 +57,11 @@ fn plate(c: &mut Criterion) {
                 if corona { "corona" } else { "uniform" },
                 if parallel { "parallel" } else { "serial" }
             );
-            g.bench_function(BenchmarkId::from_parameter(&id), |b| b.iter(|| s.step().expect("step")));
+            g.bench_function(BenchmarkId::from_parameter(&id), |b| {
+                b.iter_custom(|iters| on_pool(iters, &mut || s.step().expect("step")))
+            });
             g.bench_function(BenchmarkId::from_parameter(format!("{id}/lean")), |b| {
-                b.iter(|| s.step_spectra().expect("step"))
+                b.iter_custom(|iters| on_pool(iters, &mut || s.step_spectra().expect("step")))
             });
         }
     }

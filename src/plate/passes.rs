@@ -29,9 +29,10 @@
 //! lane of the row pass; run `(first, rows)` starts at `first · slots · nh`
 //! and is block-major inside: block `b` (spectrum rows `i0 = b · TB ..`,
 //! `w` of them) at `i0 · rows · slots`, then `(y_local · slots + slot) · w +
-//! di`. With `parallel` set, the row pass gives each rayon thread its run
-//! (a contiguous slice) and the column pass gives each thread a range of
-//! blocks (one contiguous slice per run); every thread has its own lane of
+//! di`. With `parallel` set, the row pass gives each lane its run (a
+//! contiguous slice) and the column pass gives each lane a range of blocks
+//! (one contiguous slice per run); the lanes (two per rayon thread) are
+//! split between the threads by work stealing, each with its own
 //! preallocated scratch. Nothing is allocated per pass.
 
 use std::ops::Range;
@@ -53,8 +54,16 @@ const PAD: usize = 4;
 /// The most fields a pass carries.
 pub const MAX_FIELDS: usize = 9;
 
-/// The most lanes (threads) the passes use.
+/// The most lanes the passes use.
 const MAX_LANES: usize = 8;
+
+/// Lanes per pool thread. With two lanes per thread a worker that starts a
+/// pass late (woken after the other has begun) still finds lanes to take:
+/// on two cores the 128² plate scenes run 24% faster than with one
+/// (`wrinkles_corona` 0.50 → 0.38 s, `wrinkles_uniform` 0.33 → 0.25 s,
+/// seven alternating runs each); at 256² and 512² the difference is within
+/// the noise, and four per thread were slower at 128².
+const LANES_PER_THREAD: usize = 2;
 
 /// Number of real grid rows of caller scratch per lane.
 pub const REAL_ROWS: usize = 11;
@@ -212,7 +221,7 @@ impl GridRow<'_> {
 
 impl Passes {
     /// Plans the transforms for an `n × n` grid and allocates the lanes
-    /// (one per rayon thread when `parallel`, at most 8); the work buffer
+    /// ([`LANES_PER_THREAD`] per rayon thread when `parallel`, at most 8); the work buffer
     /// is sized by [`Self::set_fields`].
     pub fn new(n: usize, parallel: bool) -> Self {
         let nh = n / 2 + 1;
@@ -224,7 +233,11 @@ impl Passes {
             fwd: cp.plan_fft_forward(n),
             inv: cp.plan_fft_inverse(n),
         };
-        let nlanes = if parallel { rayon::current_num_threads().clamp(1, MAX_LANES.min(nh.div_ceil(TB))) } else { 1 };
+        let nlanes = if parallel {
+            (LANES_PER_THREAD * rayon::current_num_threads()).clamp(1, MAX_LANES.min(nh.div_ceil(TB)))
+        } else {
+            1
+        };
         let fft_len = plans.fwd.get_inplace_scratch_len().max(plans.inv.get_inplace_scratch_len());
         let lanes = (0..nlanes)
             .map(|_| Lane {

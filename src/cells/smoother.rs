@@ -24,7 +24,7 @@
 //! # Columns in pairs
 //! A column's Thomas forward pass is a chain of one division per tile, so
 //! a lone column waits on each division's latency. Interior columns are
-//! solved two at a time ([`LANES`], columns `i` and `i + 2` of one colour),
+//! solved two at a time (`LANES`, columns `i` and `i + 2` of one colour),
 //! their recurrences interleaved: each column gets exactly its own
 //! operations in its own order, so the bits are those of single solves
 //! (tested), while one column's division and loads overlap the other's.

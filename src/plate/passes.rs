@@ -221,7 +221,7 @@ impl GridRow<'_> {
 
 impl Passes {
     /// Plans the transforms for an `n × n` grid and allocates the lanes
-    /// ([`LANES_PER_THREAD`] per rayon thread when `parallel`, at most 8); the work buffer
+    /// (`LANES_PER_THREAD` per rayon thread when `parallel`, at most 8); the work buffer
     /// is sized by [`Self::set_fields`].
     pub fn new(n: usize, parallel: bool) -> Self {
         let nh = n / 2 + 1;

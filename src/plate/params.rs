@@ -111,10 +111,11 @@ pub struct PlateParams {
     /// Default 1e-3.
     pub noise: f64,
     /// Use the rayon pool for the step's two passes (blocks of spectrum
-    /// rows, runs of grid rows; at most 8 threads) and the set-up FFTs.
+    /// rows, runs of grid rows; two lanes per thread, at most 8) and the
+    /// set-up FFTs.
     /// Unset (the default): the pool when `n` ≥ 128 and it has more than
     /// one thread ([`PlateParams::uses_pool`]; on the 2-core machines it is
-    /// 1.3–1.5× faster from 128² up, slower at 32² and 64²: see
+    /// 1.1–1.5× faster from 128² up, slower at 32² and 64²: see
     /// docs/performance.md, "Plate step"). The results are the same either
     /// way.
     pub parallel: Option<bool>,
@@ -198,7 +199,7 @@ pub struct PlateGroups {
 }
 
 /// Smallest grid for which an unset `plate.parallel` uses the pool (on two
-/// cores: 1.3–1.5× faster at 128² and up, 10–50% slower at 32² and 64²).
+/// cores: 1.1–1.5× faster at 128² and up, 10–50% slower at 32² and 64²).
 pub const POOL_MIN_N: usize = 128;
 
 impl PlateParams {

@@ -139,6 +139,8 @@ impl PlateModel {
         if let Some(m) = &mask {
             self.plate.set_mask(m).map_err(sim_error)?;
         }
+        // The wrinkle metrics' annuli follow the colony, not the layout's disc.
+        self.plate.set_pattern_radius(metric(&c.cells.metrics(), "radius"));
         Ok(())
     }
 
@@ -312,6 +314,7 @@ impl Model for PlateModel {
         let counts = self.plate.radial_wrinkle_counts(&radii);
         let pairs: Vec<[f64; 2]> = radii.iter().zip(&counts).map(|(r, c)| [*r, *c]).collect();
         m.insert("radial_wrinkles_by_radius".into(), json!(pairs));
+        m.insert("orientation_by_annulus".into(), json!(self.plate.orientation_profile(8)));
         let (core, corona) = self.plate.core_corona_rms();
         m.insert("core_rms_height".into(), json!(core));
         m.insert("corona_rms_height".into(), json!(corona));
@@ -419,6 +422,11 @@ mod tests {
         }
         let s = m.coupling.strain_scale;
         assert!(s != 1.0, "the preset scales the strain");
+        // The wrinkle metrics' annuli follow the colony, not the layout's
+        // disc of radius 14.
+        let radius = metric(&m.cells.as_ref().unwrap().cells.metrics(), "radius");
+        assert!(radius > 6.0 && radius != 14.0, "colony radius {radius}");
+        assert_eq!(m.plate.pattern_radius(), radius);
         let c = m.cells.as_ref().unwrap();
         for (k, (src, got)) in c.strain_source().iter().zip(c.strain()).enumerate() {
             let scaled = Field2 { data: src.data.iter().map(|v| s * v).collect(), ..(*src).clone() };

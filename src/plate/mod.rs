@@ -378,6 +378,38 @@ impl PlatePipeline {
         self.pattern_radius
     }
 
+    /// Sets the radius (length units) of the circles and annuli of the
+    /// wrinkle metrics: the coupled scene follows its growing colony
+    /// instead of the layout's fixed disc. Ignored unless finite and > 0.
+    pub fn set_pattern_radius(&mut self, radius: f64) {
+        if radius.is_finite() && radius > 0.0 {
+            self.pattern_radius = radius;
+        }
+    }
+
+    /// Orientation order and normalised wrinkle count on `bins` annuli of
+    /// equal width from the centre to the pattern radius `R_p`: one
+    /// `[r_mid, R, normalised count]` per annulus (length units;
+    /// [`metrics::radial_order`], [`metrics::normalised_wrinkles`]). Shows
+    /// where rings give way to radial wrinkles and where they branch.
+    pub fn orientation_profile(&self, bins: usize) -> Vec<[f64; 3]> {
+        let c = 0.5 * self.params.n as f64;
+        let xi = &self.state.xi;
+        let k = metrics::dominant_wavenumber(&self.state.xi_hat, self.params.n, self.params.dx).unwrap_or(f64::NAN);
+        let a = metrics::count_threshold(xi, self.params.thickness);
+        let w = self.pattern_radius / bins.max(1) as f64;
+        (0..bins)
+            .map(|b| {
+                let (r0, r1) = (b as f64 * w, (b + 1) as f64 * w);
+                [
+                    0.5 * (r0 + r1),
+                    metrics::radial_order(xi, (c, c), r0, r1),
+                    metrics::normalised_wrinkles(xi, (c, c), r0, r1, k, a),
+                ]
+            })
+            .collect()
+    }
+
     /// Radial wrinkle counts on circles of the given radii (length units)
     /// around the grid centre.
     pub fn radial_wrinkle_counts(&self, radii: &[f64]) -> Vec<f64> {

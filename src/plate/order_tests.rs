@@ -148,3 +148,33 @@ fn plate_metrics_report_the_orientation_order_of_a_seeded_pattern() {
     assert!(get("radial_order_inner") < -0.9 && get("radial_order_outer") < -0.9, "{m:?}");
     assert_eq!(get("wrinkles_norm_outer"), 0.0);
 }
+
+#[test]
+fn orientation_profile_finds_where_rings_give_way_to_radial_wrinkles() {
+    // Rings inside r = 50, radial wrinkles from r = 56, on a film whose
+    // layout disc (radius 60) is not the pattern radius set after (100).
+    let p =
+        PlateParams { n: N, dx: 1.0, layout: FilmLayout::Disc { radius: 60.0, edge: 3.0 }, ..PlateParams::default() };
+    let mut s = PlatePipeline::new(&p, ResidualStrain::disc(N, 1.0, 60.0, 3.0, 0.1), 1).unwrap();
+    let blend = |r: f64| smoothstep(50.0, 56.0, r);
+    s.set_deflection(&polar(|r, t| {
+        let w = blend(r);
+        (1.0 - w) * (TAU * r / 12.0).cos() + w * (52.0 * t).cos() * (1.0 - smoothstep(105.0, 115.0, r))
+    }))
+    .unwrap();
+    s.set_pattern_radius(100.0);
+    assert_eq!(s.pattern_radius(), 100.0);
+    s.set_pattern_radius(f64::NAN);
+    assert_eq!(s.pattern_radius(), 100.0, "a non-finite radius is ignored");
+    let prof = s.orientation_profile(4);
+    eprintln!("profile {prof:?}");
+    let mids: Vec<f64> = prof.iter().map(|a| a[0]).collect();
+    assert_eq!(mids, [12.5, 37.5, 62.5, 87.5]);
+    // Rings, rings, radial (the blend band inside), radial.
+    assert!(prof[0][1] < -0.9 && prof[1][1] < -0.9, "{prof:?}");
+    assert!(prof[2][1] > 0.5 && prof[3][1] > 0.9, "{prof:?}");
+    // Counted wrinkles: none on rings, 52 per circle (normalised ≈ 1 at
+    // the dominant k) on the radial ones.
+    assert_eq!(prof[1][2], 0.0, "{prof:?}");
+    assert!(prof[3][2] > 0.9 && prof[3][2] < 1.3, "{prof:?}");
+}

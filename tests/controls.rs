@@ -13,6 +13,16 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 fn run_with(controls: &[Control], start_paused: bool, save: &std::path::Path) -> biofilm::sim::runner::RunOutcome {
+    run_cfg(controls, start_paused, save, |_| {})
+}
+
+/// [`run_with`] with the run's settings changed by `edit`.
+fn run_cfg(
+    controls: &[Control],
+    start_paused: bool,
+    save: &std::path::Path,
+    edit: impl FnOnce(&mut RunConfig),
+) -> biofilm::sim::runner::RunOutcome {
     let snapshots = save.with_extension("").with_file_name("snap");
     let scene = preset::load("cantilever", &[]).unwrap();
     let model = build(&scene, BuildMode::Run).unwrap();
@@ -27,11 +37,14 @@ fn run_with(controls: &[Control], start_paused: bool, save: &std::path::Path) ->
         steps: 1000,
         log_every: 16,
         log_interval: 0.0,
+        items_every: 1,
         stop: Arc::new(AtomicBool::new(false)),
         progress: ProgressMode::Quiet,
         start_paused,
         snapshot_prefix: Some(snapshots.to_path_buf()),
     };
+    let mut cfg = cfg;
+    edit(&mut cfg);
     let (_, outcome) = run(model, Some(logger), cfg, rx, |_| {});
     drop(tx);
     outcome
@@ -95,4 +108,32 @@ fn a_snapshot_saves_the_current_state_with_its_blueprint() {
         snap.entity("metrics/energy_bend").unwrap().scalars.last(),
         run.entity("metrics/energy_bend").unwrap().scalars.last()
     );
+}
+
+#[test]
+fn items_every_thins_the_drawn_items_not_the_metrics_and_the_last_state_is_drawn() {
+    let d = tempfile::tempdir().unwrap();
+    // 1000 steps: frames every 16 steps and at the end (1000), items on
+    // every fourth frame (0, 64, …, 960) and on the last.
+    let rrd = d.path().join("items.rrd");
+    run_cfg(&[], false, &rrd, |c| c.items_every = 4);
+    let c = read_rrd(&rrd).unwrap();
+    let drawn: Vec<i64> = c.entity("rod/centerline").unwrap().steps.iter().copied().collect();
+    let mut want: Vec<i64> = (0..=960).step_by(64).collect();
+    want.push(1000);
+    assert_eq!(drawn, want);
+    let plotted = c.entity("metrics/energy_bend").unwrap().steps.len();
+    assert_eq!(plotted, 1000 / 16 + 2, "metrics on every frame");
+    // 992 steps: the last frame (step 992, the 63rd after the first) has
+    // no items of its own, so they follow alone.
+    let rrd = d.path().join("items992.rrd");
+    run_cfg(&[], false, &rrd, |c| {
+        c.items_every = 4;
+        c.steps = 992;
+    });
+    let c = read_rrd(&rrd).unwrap();
+    let drawn: Vec<i64> = c.entity("rod/centerline").unwrap().steps.iter().copied().collect();
+    assert_eq!(drawn.last(), Some(&992));
+    assert_eq!(drawn[drawn.len() - 2], 960);
+    assert_eq!(c.entity("metrics/energy_bend").unwrap().steps.len(), 992 / 16 + 1, "no metrics row twice");
 }

@@ -145,6 +145,7 @@ fn step(
         steps: p.steps,
         log_every: p.log_every,
         log_interval: p.log_interval,
+        items_every: p.items_every,
         stop,
         progress,
         start_paused: args.paused,

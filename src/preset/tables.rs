@@ -20,6 +20,10 @@ fn default_log_every() -> u64 {
     100
 }
 
+fn default_items_every() -> u64 {
+    1
+}
+
 /// A whole preset file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -45,6 +49,12 @@ pub struct Preset {
     /// Simulated time between logged frames; when > 0 it replaces `log_every`. Default 0.
     #[serde(default)]
     pub log_interval: f64,
+    /// Logged frames per frame that carries the drawn items (images,
+    /// meshes, centrelines); the frames between carry only the metrics, so
+    /// plots stay fine-grained while the heavy items come less often. The
+    /// first and last frames always carry them. Default 1 (every frame).
+    #[serde(default = "default_items_every")]
+    pub items_every: u64,
     /// The rod.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rod: Option<RodParams>,

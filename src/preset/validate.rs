@@ -28,7 +28,7 @@ pub(super) fn validate(spec: &mut SceneSpec) -> Result<(), Invalid> {
     Ok(())
 }
 
-/// `dt`, `steps`, `log_every`, `log_interval`.
+/// `dt`, `steps`, `log_every`, `items_every`, `log_interval`.
 fn common(p: &Preset) -> Result<(), Invalid> {
     check::positive("dt", p.dt)?;
     if p.steps == 0 {
@@ -36,6 +36,9 @@ fn common(p: &Preset) -> Result<(), Invalid> {
     }
     if p.log_every == 0 {
         return Err(Invalid::new("log_every", 0, "an integer >= 1"));
+    }
+    if p.items_every == 0 {
+        return Err(Invalid::new("items_every", 0, "an integer >= 1"));
     }
     check::non_negative("log_interval", p.log_interval)
 }

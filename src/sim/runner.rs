@@ -56,6 +56,10 @@ pub struct RunConfig {
     pub log_every: u64,
     /// Simulated time between logged frames (0: use `log_every`).
     pub log_interval: f64,
+    /// Logged frames per frame that carries the drawn items (images,
+    /// meshes, centrelines); the frames between carry the metrics only.
+    /// The first and the last frame always carry them. 1: every frame.
+    pub items_every: u64,
     /// Set from outside (Ctrl-C) to stop.
     pub stop: Arc<AtomicBool>,
     /// Progress display.
@@ -104,10 +108,18 @@ pub fn capture(model: &mut dyn Model, step: u64, items: bool) -> Frame {
     Frame { step, time: model.time(), items: drawn, metrics: model.metrics() }
 }
 
-fn log_frame(logger: &mut Option<Logger>, model: &mut dyn Model, step: u64) {
+fn log_frame(logger: &mut Option<Logger>, model: &mut dyn Model, step: u64, with_items: bool) {
     if let Some(l) = logger.as_mut() {
-        let items = l.wants_items();
+        let items = with_items && l.wants_items();
         l.send(capture(model, step, items));
+    }
+}
+
+/// The drawn items alone (no metrics: the CSV skips the frame), for a
+/// last frame whose metrics were already logged without them.
+fn log_items(logger: &mut Option<Logger>, model: &mut dyn Model, step: u64) {
+    if let Some(l) = logger.as_mut().filter(|l| l.wants_items()) {
+        l.send(Frame { step, time: model.time(), items: model.frame(), metrics: Vec::new() });
     }
 }
 
@@ -144,6 +156,9 @@ struct Controls {
     log_every: u64,
     log_interval: f64,
     next_log_time: f64,
+    items_every: u64,
+    /// Frames logged since the start (the first carries the items).
+    frames: u64,
 }
 
 impl Controls {
@@ -154,6 +169,8 @@ impl Controls {
             log_every: cfg.log_every.max(1),
             log_interval: cfg.log_interval,
             next_log_time: t0 + cfg.log_interval,
+            items_every: cfg.items_every.max(1),
+            frames: 1,
         }
     }
 
@@ -233,6 +250,14 @@ impl Controls {
         }
         due
     }
+
+    /// Whether the frame being logged carries the drawn items (always
+    /// while paused, so single steps show); counts the frame.
+    fn items_due(&mut self) -> bool {
+        let due = self.paused || self.frames.is_multiple_of(self.items_every);
+        self.frames += 1;
+        due
+    }
 }
 
 /// Runs `model` for `cfg.steps` steps on a new thread. `controls` (may be
@@ -273,7 +298,7 @@ fn simulate(
     if let Some(l) = logger.as_mut().filter(|l| l.wants_items()) {
         l.log_static(model.static_items());
     }
-    log_frame(&mut logger, model.as_mut(), 0);
+    log_frame(&mut logger, model.as_mut(), 0, true);
     let start = Instant::now();
     let report = |model: &dyn Model, step: u64, paused: bool| {
         let wall = start.elapsed().as_secs_f64().max(1e-9);
@@ -282,7 +307,9 @@ fn simulate(
             progress.try_send(Progress { step, time: model.time(), steps_per_s: step as f64 / wall, status, paused });
     };
     let mut last_report = Instant::now();
-    let (mut step, mut diverged, mut interrupted, mut last_logged) = (0u64, None, false, 0u64);
+    let (mut step, mut diverged, mut interrupted) = (0u64, None, false);
+    // Steps of the last frame logged and of the last one with items.
+    let (mut last_logged, mut last_items) = (0u64, 0u64);
     let mut ctl = Controls::new(&cfg, model.time());
     while step < cfg.steps {
         if cfg.stop.load(Ordering::Relaxed) {
@@ -310,8 +337,12 @@ fn simulate(
         }
         step += 1;
         if ctl.frame_due(step, model.time()) {
-            log_frame(&mut logger, model.as_mut(), step);
+            let items = ctl.items_due();
+            log_frame(&mut logger, model.as_mut(), step, items);
             last_logged = step;
+            if items {
+                last_items = step;
+            }
         }
         if step.is_multiple_of(16) && last_report.elapsed() >= Duration::from_millis(200) {
             last_report = Instant::now();
@@ -319,8 +350,12 @@ fn simulate(
         }
     }
     let wall = start.elapsed();
-    if last_logged != step && diverged.is_none() {
-        log_frame(&mut logger, model.as_mut(), step);
+    if diverged.is_none() {
+        if last_logged != step {
+            log_frame(&mut logger, model.as_mut(), step, true);
+        } else if last_items != step {
+            log_items(&mut logger, model.as_mut(), step);
+        }
     }
     if let (Some(l), Some(d)) = (logger.as_mut(), &diverged) {
         let text = Item::Text { path: "log".into(), text: d.to_string(), warning: true };

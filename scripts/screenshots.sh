@@ -32,6 +32,7 @@ SHOTS=(
   "wrinkles_corona|wrinkles_corona|1500|500|"
   "wrinkles_growth|wrinkles_growth|4000|1000|"
   "wrinkles_growth_large|wrinkles_growth_large|4400|1100|"
+  "wrinkles_growth_fig9|wrinkles_growth_fig9|6400|100|"
   "corner_flow|corner_flow|13000|1000|"
   "corner_flow_overdamped|corner_flow_overdamped|11800|1000|"
   "swelling_disc|swelling_disc|3000|500|"

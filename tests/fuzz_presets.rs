@@ -21,16 +21,23 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 const PER_PRESET: usize = 200;
 
 /// Mutations of presets whose scene solves the automaton's fields when
-/// built (0.1–0.2 s each on 96² and 128² grids): fewer, to keep the test
-/// within a few seconds.
+/// built (0.1–0.2 s each on 96² and 128² grids, 1.3 s at 512²): fewer, and
+/// fewer still in proportion to the grid's area beyond 128² (at least
+/// [`MIN_HEAVY`]), to keep the test within a few seconds.
 const PER_HEAVY_PRESET: usize = 24;
+
+/// Fewest mutations of a heavy preset.
+const MIN_HEAVY: usize = 4;
 
 fn mutations_of(text: &str) -> usize {
     let t: toml::Table = toml::from_str(text).unwrap_or_default();
     let cells = t.get("model").and_then(|m| m.as_str()) == Some("cells")
         || t.get("effects").and_then(|e| e.as_array()).is_some_and(|e| e.iter().any(|x| x.as_str() == Some("cells")));
-    let big = t.get("cells").and_then(|c| c.get("nx")).and_then(|n| n.as_integer()).unwrap_or(0) >= 64;
-    if cells && big { PER_HEAVY_PRESET } else { PER_PRESET }
+    let nx = t.get("cells").and_then(|c| c.get("nx")).and_then(|n| n.as_integer()).unwrap_or(0).max(0) as usize;
+    if !(cells && nx >= 64) {
+        return PER_PRESET;
+    }
+    (PER_HEAVY_PRESET * 128 * 128 / (nx * nx).max(128 * 128)).max(MIN_HEAVY)
 }
 
 /// Replacement values for a number: wrong signs, degenerate, huge, not

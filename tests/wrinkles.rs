@@ -62,3 +62,38 @@ fn without_the_automatons_strain_the_film_stays_flat() {
     let range = num(&m.summary(), "height_range");
     assert!(range < 0.05, "height range {range} dx with no residual strain");
 }
+
+/// Fig. 9 at the paper's scale (`wrinkles_growth_fig9`, 512², ~4.5 min on
+/// two cores, so not in the suite: `cargo test --release --test wrinkles --
+/// --ignored`; the numbers are in docs/results.md). A round colony of
+/// radius ≥ 150 dx whose outer half wrinkles radially, with the wrinkles
+/// counted on circles approaching 2πr/λ from the centre outwards.
+#[test]
+#[ignore]
+fn at_the_papers_scale_a_round_colony_wrinkles_radially_and_branches() {
+    let s = preset::load("wrinkles_growth_fig9", &[]).expect("wrinkles_growth_fig9 preset");
+    let mut m = PlateModel::build(&s).expect("building the Fig. 9 scene");
+    for k in 0..s.preset.steps {
+        m.step().unwrap_or_else(|e| panic!("step {k}: {e}"));
+    }
+    let s = m.summary();
+    let (radius, aniso) = (num(&s, "colony_radius"), num(&s, "cells_colony_anisotropy"));
+    println!("radius {radius:.1} dx, anisotropy {aniso:.4}");
+    assert!(radius >= 150.0, "colony radius {radius} dx");
+    assert!(aniso <= 0.03, "colony_anisotropy {aniso}: not round");
+    let (outer, inner) = (num(&s, "radial_order_outer"), num(&s, "radial_order_inner"));
+    println!("R outer {outer:.3}, inner {inner:.3}");
+    assert!(outer >= 0.5, "R over R/2 … R = {outer}: not radial");
+    // Crossings over 2πr/λ on circles R/8 … 7R/8 rise towards 1.
+    let lambda = num(&s, "dominant_wavelength");
+    let fill: Vec<f64> = s["radial_wrinkles_by_radius"]
+        .as_array()
+        .expect("a list of [radius, count]")
+        .iter()
+        .take(7)
+        .map(|p| p[1].as_f64().unwrap() / (std::f64::consts::TAU * p[0].as_f64().unwrap() / lambda))
+        .collect();
+    println!("count / (2πr/λ) {fill:?}");
+    assert!(fill[0] < 0.7 && fill[3] > 0.85 && fill[6] > 0.85, "{fill:?}");
+    assert!(fill.windows(2).take(3).all(|w| w[1] > w[0]), "no rise from the centre: {fill:?}");
+}

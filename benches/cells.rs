@@ -15,14 +15,23 @@
 //!   bounded as N doubles, so the time grows as N².
 //!
 //! `CELLS_BENCH_SIZES` (comma-separated, default `64,128,256,512`) limits
-//! the step sizes, e.g. for a quick run.
+//! the step sizes, e.g. for a quick run; `CELLS_BENCH_TOL` replaces the
+//! solves' tolerance `cells.tol` (the accuracy it buys: `biofilm study
+//! cells`).
 
 use biofilm::cells::bench::bench_params;
 use biofilm::cells::{CellsPipeline, Chemistry};
 use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 
 fn colony(n: usize) -> CellsPipeline {
-    let mut s = CellsPipeline::new(&bench_params(n, 8), 1).expect("benchmark colony");
+    let mut p = bench_params(n, 8);
+    if let Some(tol) = std::env::var("CELLS_BENCH_TOL").ok().and_then(|v| v.parse().ok()) {
+        p.tol = tol;
+    }
+    if let Some(k) = std::env::var("CELLS_BENCH_SMOOTH").ok().and_then(|v| v.parse().ok()) {
+        p.smooth = k;
+    }
+    let mut s = CellsPipeline::new(&p, 1).expect("benchmark colony");
     for _ in 0..5 {
         s.step().expect("warm-up step");
     }
@@ -46,7 +55,7 @@ fn split(n: usize, s: &CellsPipeline) {
     let mut diffusion = 0.0;
     let mut parts = String::new();
     for (st, d) in t.stages().iter().zip(&dt) {
-        if matches!(st.name(), "geometry" | "nutrient" | "waste") {
+        if matches!(st.name(), "geometry" | "nutrient" | "waste" | "nutrient+waste") {
             diffusion += d;
         }
         parts.push_str(&format!(" {} {:.1} ms,", st.name(), d * 1e3));

@@ -107,7 +107,7 @@ pub fn solve_monod(mg: &mut Multigrid, g: &[f64], q: &[f64], kin: Monod, stop: S
         if res <= tol_abs || cycles >= max_cycles || !res.is_finite() {
             return SolveReport { cycles, residual: res, converged: res <= tol_abs };
         }
-        mg.vcycle();
+        mg.vcycle_from_residual();
         cycles += 1;
     }
 }
@@ -122,7 +122,7 @@ pub fn solve_linear(mg: &mut Multigrid, stop: Stop) -> SolveReport {
         if res <= tol_abs || cycles >= max_cycles || !res.is_finite() {
             return SolveReport { cycles, residual: res, converged: res <= tol_abs };
         }
-        mg.vcycle();
+        mg.vcycle_from_residual();
         cycles += 1;
     }
 }

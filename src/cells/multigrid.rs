@@ -34,6 +34,14 @@
 //! at distance `h` become one of area `2h·h_z` at distance `2h`), z faces and
 //! σ are summed (areas and volumes add). Masks coarsen by "any child in".
 //!
+//! # Cycles from the stopping test's residual
+//! The solves test convergence on the finest residual before each cycle
+//! ([`Multigrid::residual_rms`]); [`Multigrid::vcycle_from_residual`]
+//! restricts that stored residual instead of smoothing and recomputing it,
+//! and smooths `pre + post` times after the correction. Over a run of
+//! cycles the finest level sees the same sweeps between corrections as
+//! with V(pre, post), one residual pass per cycle fewer.
+//!
 //! Storage is column-major with z fastest: `p = (j·nx + i)·nz + k`.
 
 use super::rows::{for_rows, for_rows2, sum_rows};
@@ -309,6 +317,36 @@ impl Multigrid {
         self.cycle(0);
     }
 
+    /// A V-cycle that restricts the finest level's stored residual `r`
+    /// (the one [`Multigrid::residual_rms`] just computed for the stopping
+    /// test) instead of smoothing first and recomputing it, and smooths
+    /// `pre + post` times after the correction: a V(0, pre + post) cycle
+    /// on the finest level (the coarse ones as [`Multigrid::vcycle`]). In a
+    /// run of cycles the fine level sees the same sweeps between
+    /// corrections as with V(pre, post), and the convergence test costs no
+    /// residual pass of its own. `r` must be current.
+    pub fn vcycle_from_residual(&mut self) {
+        let parallel = self.parallel;
+        if self.levels.len() == 1 {
+            for _ in 0..self.coarse_sweeps {
+                self.levels[0].relax(&mut self.scratch, parallel);
+            }
+            return;
+        }
+        {
+            let (fine_part, coarse_part) = self.levels.split_at_mut(1);
+            restrict_stored_residual(&fine_part[0], &mut coarse_part[0], parallel);
+        }
+        self.cycle(1);
+        {
+            let (fine_part, coarse_part) = self.levels.split_at_mut(1);
+            prolong_add(&coarse_part[0], &mut fine_part[0], parallel);
+        }
+        for _ in 0..self.pre + self.post {
+            self.levels[0].relax(&mut self.scratch, parallel);
+        }
+    }
+
     fn cycle(&mut self, l: usize) {
         let last = self.levels.len() - 1;
         let (scratch, parallel) = (&mut self.scratch, self.parallel);
@@ -366,6 +404,17 @@ fn restrict_residual(fl: &Level, cl: &mut Level, parallel: bool) {
         f.fill(0.0);
         u.fill(0.0);
         for_children_of_row(fl, jc, |p, q, [i, j, k]| f[q] += fl.residual_at(i, j, p, k));
+    });
+}
+
+/// [`restrict_residual`] from the residual stored in `fl.r` (the same
+/// values, summed in the same order).
+fn restrict_stored_residual(fl: &Level, cl: &mut Level, parallel: bool) {
+    let csy = cl.row_len();
+    for_rows2(&mut cl.f, &mut cl.u, csy, parallel, |jc, f, u| {
+        f.fill(0.0);
+        u.fill(0.0);
+        for_children_of_row(fl, jc, |p, q, _| f[q] += fl.r[p]);
     });
 }
 

@@ -137,7 +137,12 @@ pub struct CellsParams {
     pub tol: f64,
     /// Maximum V-cycles per solve. Default 60.
     pub max_cycles: usize,
-    /// Pre- and post-smoothing sweeps per level. Default 2.
+    /// Pre- and post-smoothing sweeps per level: V(smooth, smooth) cycles
+    /// on the coarse levels, and on the finest, whose residual the stopping
+    /// test computes anyway, a correction from that residual followed by
+    /// `2 smooth` sweeps (`Multigrid::vcycle_from_residual`). Default 1: at
+    /// 512² its 6 + 6 cycles cost 12% less than the 5 + 4 cycles with 2, to
+    /// the same tolerance (docs/performance.md).
     pub smooth: usize,
     /// Duration of one automaton step (time). Default 1.
     pub step_time: f64,
@@ -234,7 +239,7 @@ impl Default for CellsParams {
             max_push: 64,
             tol: 1e-6,
             max_cycles: 60,
-            smooth: 2,
+            smooth: 1,
             step_time: 1.0,
             cumulative_w: false,
             ensemble: 0,

@@ -24,7 +24,7 @@ KERNELS = {
     "cells_step": (
         "column-step",
         "≤ 1 s per step at 512²",
-        "memory and latency: a V-cycle streams ~450 B per fine tile below the column tops (~1 GB at 512²) and each column solve is a division chain (two columns interleaved); the division stage is serial and latency-bound (~9 µs per division)",
+        "latency: each column solve gathers four neighbours from three rows (two columns interleaved); a V-cycle moves ~450 B per fine tile below the column tops at ~10 GB/s, a quarter of what one core streams; the division stage is serial and latency-bound (~9 µs per division)",
     ),
     "tv512": (
         "process",

@@ -15,9 +15,9 @@
 //!   bounded as N doubles, so the time grows as N².
 //!
 //! `CELLS_BENCH_SIZES` (comma-separated, default `64,128,256,512`) limits
-//! the step sizes, e.g. for a quick run; `CELLS_BENCH_TOL` replaces the
-//! solves' tolerance `cells.tol` (the accuracy it buys: `biofilm study
-//! cells`).
+//! the step sizes, e.g. for a quick run; `CELLS_BENCH_TOL` and
+//! `CELLS_BENCH_SMOOTH` replace the solves' `cells.tol` and `cells.smooth`
+//! (the accuracy they buy: `biofilm study cells`).
 
 use biofilm::cells::bench::bench_params;
 use biofilm::cells::{CellsPipeline, Chemistry};
@@ -55,7 +55,7 @@ fn split(n: usize, s: &CellsPipeline) {
     let mut diffusion = 0.0;
     let mut parts = String::new();
     for (st, d) in t.stages().iter().zip(&dt) {
-        if matches!(st.name(), "geometry" | "nutrient" | "waste" | "nutrient+waste") {
+        if matches!(st.name(), "geometry" | "nutrient" | "waste") {
             diffusion += d;
         }
         parts.push_str(&format!(" {} {:.1} ms,", st.name(), d * 1e3));

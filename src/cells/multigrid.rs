@@ -326,28 +326,17 @@ impl Multigrid {
     /// corrections as with V(pre, post), and the convergence test costs no
     /// residual pass of its own. `r` must be current.
     pub fn vcycle_from_residual(&mut self) {
-        let parallel = self.parallel;
-        if self.levels.len() == 1 {
-            for _ in 0..self.coarse_sweeps {
-                self.levels[0].relax(&mut self.scratch, parallel);
-            }
-            return;
-        }
-        {
-            let (fine_part, coarse_part) = self.levels.split_at_mut(1);
-            restrict_stored_residual(&fine_part[0], &mut coarse_part[0], parallel);
-        }
-        self.cycle(1);
-        {
-            let (fine_part, coarse_part) = self.levels.split_at_mut(1);
-            prolong_add(&coarse_part[0], &mut fine_part[0], parallel);
-        }
-        for _ in 0..self.pre + self.post {
-            self.levels[0].relax(&mut self.scratch, parallel);
-        }
+        self.cycle_with(0, 0, self.pre + self.post, Residual::Stored);
     }
 
     fn cycle(&mut self, l: usize) {
+        self.cycle_with(l, self.pre, self.post, Residual::Recomputed);
+    }
+
+    /// A V-cycle from level `l`: `pre` sweeps, the residual restricted, the
+    /// coarse levels' V(pre, post) cycle, its correction prolonged, `post`
+    /// sweeps; on the coarsest level `coarse_sweeps` sweeps instead.
+    fn cycle_with(&mut self, l: usize, pre: usize, post: usize, residual: Residual) {
         let last = self.levels.len() - 1;
         let (scratch, parallel) = (&mut self.scratch, self.parallel);
         if l == last {
@@ -356,12 +345,12 @@ impl Multigrid {
             }
             return;
         }
-        for _ in 0..self.pre {
+        for _ in 0..pre {
             self.levels[l].relax(scratch, parallel);
         }
         {
             let (fine_part, coarse_part) = self.levels.split_at_mut(l + 1);
-            restrict_residual(&fine_part[l], &mut coarse_part[0], parallel);
+            restrict_residual(&fine_part[l], &mut coarse_part[0], residual, parallel);
         }
         self.cycle(l + 1);
         {
@@ -369,10 +358,19 @@ impl Multigrid {
             prolong_add(&coarse_part[0], &mut fine_part[l], parallel);
         }
         let (scratch, parallel) = (&mut self.scratch, self.parallel);
-        for _ in 0..self.post {
+        for _ in 0..post {
             self.levels[l].relax(scratch, parallel);
         }
     }
+}
+
+/// Where a restriction takes the fine residual from.
+#[derive(Clone, Copy)]
+enum Residual {
+    /// Computed tile by tile as it is summed (not stored).
+    Recomputed,
+    /// The fine level's `r`, as the stopping test left it.
+    Stored,
 }
 
 /// Calls `add(fine index, index in the coarse row, [i, j, k])` for every
@@ -396,25 +394,20 @@ fn for_children_of_row(fl: &Level, jc: usize, mut add: impl FnMut(usize, usize, 
 }
 
 /// The coarse right-hand side: the sum of the fine residuals of the (up to
-/// four) children, computed row by row without storing them; the coarse
-/// unknowns start from zero.
-fn restrict_residual(fl: &Level, cl: &mut Level, parallel: bool) {
+/// four) children, computed row by row without storing them or read from
+/// `fl.r` (the same values, summed in the same order); the coarse unknowns
+/// start from zero.
+fn restrict_residual(fl: &Level, cl: &mut Level, residual: Residual, parallel: bool) {
     let csy = cl.row_len();
     for_rows2(&mut cl.f, &mut cl.u, csy, parallel, |jc, f, u| {
         f.fill(0.0);
         u.fill(0.0);
-        for_children_of_row(fl, jc, |p, q, [i, j, k]| f[q] += fl.residual_at(i, j, p, k));
-    });
-}
-
-/// [`restrict_residual`] from the residual stored in `fl.r` (the same
-/// values, summed in the same order).
-fn restrict_stored_residual(fl: &Level, cl: &mut Level, parallel: bool) {
-    let csy = cl.row_len();
-    for_rows2(&mut cl.f, &mut cl.u, csy, parallel, |jc, f, u| {
-        f.fill(0.0);
-        u.fill(0.0);
-        for_children_of_row(fl, jc, |p, q, _| f[q] += fl.r[p]);
+        match residual {
+            Residual::Recomputed => {
+                for_children_of_row(fl, jc, |p, q, [i, j, k]| f[q] += fl.residual_at(i, j, p, k));
+            }
+            Residual::Stored => for_children_of_row(fl, jc, |p, q, _| f[q] += fl.r[p]),
+        }
     });
 }
 
